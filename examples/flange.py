@@ -1,0 +1,13 @@
+import openmc
+S1 = openmc.ZCylinder(x0=0.0, y0=0.0, r=40.0)
+S2 = openmc.ZPlane(z0=0.0)
+S3 = openmc.ZPlane(z0=10.0)
+S4 = openmc.ZCylinder(x0=0.0, y0=0.0, r=8.0)
+S5 = openmc.ZCylinder(x0=28.0, y0=0.0, r=4.0)
+S6 = openmc.ZCylinder(x0=0.0, y0=28.0, r=4.0)
+S7 = openmc.ZCylinder(x0=-28.0, y0=0.0, r=4.0)
+S8 = openmc.ZCylinder(x0=0.0, y0=-28.0, r=4.0)
+C1 = openmc.Cell(region=-S1 & +S2 & -S3 & +S4 & +S5 & +S6 & +S7 & +S8)
+S9 = openmc.ZCylinder(x0=0.0, y0=0.0, r=16.0)
+S10 = openmc.ZPlane(z0=30.0)
+C2 = openmc.Cell(region=-S9 & +S3 & -S10 & +S4)

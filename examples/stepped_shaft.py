@@ -1,0 +1,11 @@
+import openmc
+S1 = openmc.XCylinder(y0=0.0, z0=0.0, r=10.0)
+S2 = openmc.XPlane(x0=0.0)
+S3 = openmc.XPlane(x0=30.0)
+C1 = openmc.Cell(region=-S1 & +S2 & -S3)
+S4 = openmc.XCylinder(y0=0.0, z0=0.0, r=15.0)
+S5 = openmc.XPlane(x0=70.0)
+C2 = openmc.Cell(region=-S4 & +S3 & -S5)
+S6 = openmc.XCylinder(y0=0.0, z0=0.0, r=8.0)
+S7 = openmc.XPlane(x0=110.0)
+C3 = openmc.Cell(region=-S6 & +S5 & -S7)

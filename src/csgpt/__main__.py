@@ -1,0 +1,5 @@
+import sys
+
+from csgpt.cli import main
+
+sys.exit(main())

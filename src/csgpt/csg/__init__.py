@@ -1,0 +1,49 @@
+"""The exact CSG core: surfaces, cells, parts and their geometry checks (numpy only)."""
+
+from csgpt.csg.cells import Cell, Halfspace, Part
+from csgpt.csg.checks import PartCheck, check_part, components, is_connected
+from csgpt.csg.contact import adjacent, contact_area, touching
+from csgpt.csg.surfaces import (
+    AxisCylinder,
+    AxisPlane,
+    Cylinder,
+    Plane,
+    Surface,
+    XCylinder,
+    XPlane,
+    YCylinder,
+    YPlane,
+    ZCylinder,
+    ZPlane,
+    coincide,
+)
+from csgpt.csg.volume import cell_volume, is_bounded, is_empty, overlap_volume
+
+__all__ = [
+    "AxisCylinder",
+    "AxisPlane",
+    "Cell",
+    "Cylinder",
+    "Halfspace",
+    "Part",
+    "PartCheck",
+    "Plane",
+    "Surface",
+    "XCylinder",
+    "XPlane",
+    "YCylinder",
+    "YPlane",
+    "ZCylinder",
+    "ZPlane",
+    "adjacent",
+    "cell_volume",
+    "check_part",
+    "coincide",
+    "components",
+    "contact_area",
+    "is_bounded",
+    "is_connected",
+    "is_empty",
+    "overlap_volume",
+    "touching",
+]

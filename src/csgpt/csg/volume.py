@@ -1,0 +1,140 @@
+"""Cross-sections, volumes and boundedness of cells of axis-aligned planes and cylinders.
+
+A cell's cross-section perpendicular to an axis is a region of lines and circles (see
+:mod:`csgpt.csg.area`). When every cylinder of the cell runs along one axis the cell is a
+prism along it and its volume is exact; otherwise the cross-section area is integrated
+along the axis with the most cylinders, split where the cross-section changes shape.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+
+from csgpt.csg import tolerances
+from csgpt.csg.aligned import AlignedCell, align
+from csgpt.csg.area import Disc, Interval, region_area
+from csgpt.csg.cells import Cell
+from csgpt.csg.quadrature import integrate
+from csgpt.csg.surfaces import other_axes
+
+__all__ = ["cell_volume", "is_bounded", "is_empty", "overlap_volume", "slice_area"]
+
+
+def slice_area(cell: AlignedCell, axis: int, t: float) -> float:
+    """Area of the cell's cross-section by the plane ``coordinate[axis] = t`` (planes count closed)."""
+    lo, hi = cell.planes[axis]
+    if t < lo - tolerances.LENGTH or t > hi + tolerances.LENGTH:
+        return 0.0
+    u_axis, v_axis = other_axes(axis)
+    bounds = {u_axis: list(cell.planes[u_axis]), v_axis: list(cell.planes[v_axis])}
+    bands: dict[int, list[Interval]] = {u_axis: [], v_axis: []}
+    discs: list[Disc] = []
+    holes: list[Disc] = []
+    for inside, circles in ((True, cell.inside), (False, cell.outside)):
+        for c in circles:
+            if c.axis == axis:
+                (discs if inside else holes).append((c.cu, c.cv, c.r))
+                continue
+            # A cylinder across the slicing axis cuts the slice in a band on the third axis.
+            band_axis = v_axis if c.axis == u_axis else u_axis
+            w2 = c.r * c.r - (t - c.centre_on(axis)) ** 2
+            centre = c.centre_on(band_axis)
+            if inside:
+                if w2 <= 0.0:
+                    return 0.0
+                w = math.sqrt(w2)
+                bounds[band_axis][0] = max(bounds[band_axis][0], centre - w)
+                bounds[band_axis][1] = min(bounds[band_axis][1], centre + w)
+            elif w2 > 0.0:
+                w = math.sqrt(w2)
+                bands[band_axis].append((centre - w, centre + w))
+    u = (bounds[u_axis][0], bounds[u_axis][1])
+    v = (bounds[v_axis][0], bounds[v_axis][1])
+    return region_area(u, v, discs, holes, bands[u_axis], bands[v_axis])
+
+
+def _far_slice_is_empty(cell: AlignedCell, axis: int, upward: bool) -> bool:
+    lo, hi = cell.extent(axis)
+    t = hi + 1.0 if upward else lo - 1.0
+    return slice_area(cell, axis, t) <= tolerances.AREA
+
+
+def _is_bounded(cell: AlignedCell) -> bool:
+    box = cell.box
+    if any(lo > hi for lo, hi in box):
+        return True  # empty
+    for axis, (lo, hi) in enumerate(box):
+        if hi == math.inf and not _far_slice_is_empty(cell, axis, upward=True):
+            return False
+        if lo == -math.inf and not _far_slice_is_empty(cell, axis, upward=False):
+            return False
+    return True
+
+
+def is_bounded(cell: Cell) -> bool:
+    """Whether the cell has finite volume (an empty cell is bounded)."""
+    return _is_bounded(align(cell))
+
+
+def _range(cell: AlignedCell, axis: int) -> tuple[float, float]:
+    """Where along ``axis`` a bounded cell can have volume: its box, cut to its surfaces' extent."""
+    lo, hi = cell.box[axis]
+    e0, e1 = cell.extent(axis)
+    return (lo if math.isfinite(lo) else e0 - 1.0), (hi if math.isfinite(hi) else e1 + 1.0)
+
+
+def _breakpoints(cell: AlignedCell, axis: int) -> list[float]:
+    """Where along ``axis`` the cross-section changes shape (a band opens, or an edge meets an edge)."""
+    u_axis, v_axis = other_axes(axis)
+    points: list[float] = []
+    for c in cell.cylinders:
+        if c.axis == axis:
+            continue
+        band_axis = v_axis if c.axis == u_axis else u_axis
+        ca, cb = c.centre_on(axis), c.centre_on(band_axis)
+        points += [ca - c.r, ca + c.r]
+        critical = [x for x in cell.planes[band_axis] if math.isfinite(x)]
+        for d in cell.cylinders:
+            if d.axis == axis:
+                centre = d.cu if band_axis == u_axis else d.cv
+                critical += [centre - d.r, centre + d.r]
+            elif d.axis != c.axis:
+                critical.append(d.centre_on(band_axis))
+        for x in critical:
+            h2 = c.r * c.r - (x - cb) ** 2
+            if h2 >= 0.0:
+                points += [ca - math.sqrt(h2), ca + math.sqrt(h2)]
+    return points
+
+
+def _volume(cell: AlignedCell) -> float:
+    if any(hi - lo <= tolerances.LENGTH for lo, hi in cell.box):
+        return 0.0
+    if not _is_bounded(cell):
+        return math.inf
+    counts = Counter(c.axis for c in cell.cylinders)
+    axis = counts.most_common(1)[0][0] if counts else 2
+    lo, hi = _range(cell, axis)
+    if len(counts) <= 1:  # a prism: every cross-section is the same
+        return slice_area(cell, axis, 0.5 * (lo + hi)) * (hi - lo)
+    return integrate(lambda t: slice_area(cell, axis, t), lo, hi, _breakpoints(cell, axis))
+
+
+def cell_volume(cell: Cell) -> float:
+    """The cell's volume in mm^3; ``math.inf`` when it is unbounded.
+
+    Raises:
+        UnsupportedSurfaceError: the cell has a general plane or cylinder.
+    """
+    return _volume(align(cell))
+
+
+def is_empty(cell: Cell) -> bool:
+    """Whether the cell has no volume."""
+    return cell_volume(cell) <= tolerances.VOLUME
+
+
+def overlap_volume(a: Cell, b: Cell) -> float:
+    """The volume two cells share."""
+    return cell_volume(a & b)

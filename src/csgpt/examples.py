@@ -1,0 +1,78 @@
+"""Parts that the project makes itself, for the demo, the tests and the benchmarks."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from csgpt.csg.cells import Cell, Halfspace, Part
+from csgpt.csg.shapes import box, capped_cylinder, cylinder
+
+__all__ = ["EXAMPLES", "boss_plate", "bracket", "flange", "manifold", "pillar_block", "stepped_shaft"]
+
+
+def boss_plate() -> Part:
+    """The paper's Figure 3: a 40 x 20 x 10 plate with a cylindrical boss on top."""
+    return Part((box((0, 0, 0), (40, 20, 10)), capped_cylinder(2, (20, 10), 6, 10, 25)))
+
+
+def bracket() -> Part:
+    """An L bracket: a base plate with two holes and an upright with one."""
+    base = box((0, 0, 0), (60, 40, 8), holes=[cylinder(2, (20, 20), 5), cylinder(2, (45, 20), 5)])
+    upright = box((0, 0, 8), (8, 40, 50), holes=[cylinder(0, (20, 30), 6)])
+    return Part((base, upright))
+
+
+def flange() -> Part:
+    """A flange: a bored disc with four bolt holes and a hub on top."""
+    disc = capped_cylinder(2, (0, 0), 40, 0, 10, bore=8)
+    bolts = tuple(Halfspace(cylinder(2, c, 4), 1) for c in ((28, 0), (0, 28), (-28, 0), (0, -28)))
+    disc = Cell(disc.halfspaces + bolts)
+    hub = capped_cylinder(2, (0, 0), 16, 10, 30, bore=8)
+    return Part((disc, hub))
+
+
+def stepped_shaft() -> Part:
+    """A shaft of three diameters along x."""
+    return Part(
+        (
+            capped_cylinder(0, (0, 0), 10, 0, 30),
+            capped_cylinder(0, (0, 0), 15, 30, 70),
+            capped_cylinder(0, (0, 0), 8, 70, 110),
+        )
+    )
+
+
+def manifold() -> Part:
+    """A block crossed by holes along all three axes, with a boss and a side port."""
+    block = box(
+        (0, 0, 0),
+        (40, 40, 40),
+        holes=[cylinder(0, (20, 20), 6), cylinder(1, (20, 20), 6), cylinder(2, (12, 12), 4)],
+    )
+    boss = capped_cylinder(2, (28, 28), 7, 40, 52, bore=3)
+    port = capped_cylinder(0, (20, 20), 10, 40, 50, bore=6)
+    return Part((block, boss, port))
+
+
+def pillar_block() -> Part:
+    """Ten cells: a base of four tiles (one with a hole), four corner pillars and two ribs."""
+    tiles = [
+        box((0, 0, 0), (30, 30, 10), holes=[cylinder(2, (15, 15), 5)]),
+        box((30, 0, 0), (60, 30, 10)),
+        box((0, 30, 0), (30, 60, 10)),
+        box((30, 30, 0), (60, 60, 10)),
+    ]
+    pillars = [capped_cylinder(2, c, 4, 10, 40) for c in ((6, 6), (54, 6), (6, 54), (54, 54))]
+    ribs = [box((10, 28, 10), (50, 32, 20)), box((28, 10, 10), (32, 28, 20), holes=[cylinder(0, (19, 15), 2)])]
+    return Part((*tiles, *pillars, *ribs))
+
+
+EXAMPLES: dict[str, Callable[[], Part]] = {
+    "boss_plate": boss_plate,
+    "bracket": bracket,
+    "flange": flange,
+    "stepped_shaft": stepped_shaft,
+    "manifold": manifold,
+    "pillar_block": pillar_block,
+}
+"""Every example part by name."""

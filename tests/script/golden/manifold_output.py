@@ -1,0 +1,7 @@
+S10 = openmc.ZCylinder(x0=28.0, y0=28.0, r=7.0)
+S11 = openmc.ZPlane(z0=52.0)
+S12 = openmc.ZCylinder(x0=28.0, y0=28.0, r=3.0)
+C2 = openmc.Cell(region=-S10 & +S6 & -S11 & +S12)
+S13 = openmc.XCylinder(y0=20.0, z0=20.0, r=10.0)
+S14 = openmc.XPlane(x0=50.0)
+C3 = openmc.Cell(region=-S13 & +S2 & -S14 & +S7)
