@@ -7,12 +7,12 @@ import sys
 from collections.abc import Sequence
 
 from csgpt import __version__
-from csgpt.cli import check, example
+from csgpt.cli import check, convert, dataset, example
 from csgpt.errors import CsgptError
 
 __all__ = ["main"]
 
-COMMANDS = (check, example)
+COMMANDS = (convert, dataset, check, example)
 
 
 def build_parser() -> argparse.ArgumentParser:

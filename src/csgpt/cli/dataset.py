@@ -1,0 +1,73 @@
+"""``csgpt dataset PARTS -o DATA``: training pairs from converted parts; ``csgpt build`` does both stages."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from csgpt.cli.convert import add_convert_options, options_from
+from csgpt.dataset.build import DatasetOptions
+from csgpt.dataset.orderings import VARIANTS
+
+__all__ = ["add_parser"]
+
+
+def _add_dataset_options(p: argparse.ArgumentParser) -> None:
+    d = DatasetOptions()
+    p.add_argument("--variant", choices=VARIANTS, default=d.variant, help="the paper's augmentation (Table 1)")
+    p.add_argument("--max-orderings", type=int, default=d.max_orderings, help="most orderings per part")
+    p.add_argument("--seed", type=int, default=d.seed, help="seed of every random choice")
+    p.add_argument("--test-percent", type=int, default=d.test_percent, help="share of parts in the test split")
+    p.add_argument("--shard-rows", type=int, default=d.shard_rows, help="rows per Parquet shard")
+
+
+def _dataset_options(args: argparse.Namespace, workers: int) -> DatasetOptions:
+    return DatasetOptions(args.variant, args.max_orderings, args.seed, args.test_percent, args.shard_rows, workers)
+
+
+def _print(summary: Any, output: str) -> None:
+    rows = ", ".join(f"{k} {v}" for k, v in summary.rows.items())
+    print(
+        f"{summary.parts} parts ({summary.duplicates} duplicates removed, {summary.disconnected} disconnected); "
+        f"pairs: {rows}; cells per part: {summary.cell_counts}; written to {output} "
+        f"(dataset.json, parts_by_cells.png)"
+    )
+
+
+def add_parser(sub: Any) -> None:
+    p = sub.add_parser("dataset", help="build training pairs (Parquet) from converted parts")
+    p.add_argument("parts", help="a folder written by `csgpt convert`")
+    p.add_argument("-o", "--output", required=True, help="folder for the Parquet shards and dataset.json")
+    p.add_argument("--workers", type=int, default=2, help="processes for the per-part work")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _add_dataset_options(p)
+    p.set_defaults(run=run_dataset)
+
+    b = sub.add_parser("build", help="convert STEP files and build the dataset (convert + dataset)")
+    b.add_argument("inputs", nargs="+", help="STEP files or folders of them")
+    b.add_argument("-o", "--output", required=True, help="folder for the dataset; the parts go to OUTPUT/parts")
+    add_convert_options(b)
+    _add_dataset_options(b)
+    b.set_defaults(run=run_build)
+
+
+def run_dataset(args: argparse.Namespace) -> int:
+    from csgpt.dataset.build import build_dataset
+
+    summary = build_dataset(args.parts, args.output, _dataset_options(args, args.workers), not args.no_progress)
+    _print(summary, args.output)
+    return 0
+
+
+def run_build(args: argparse.Namespace) -> int:
+    from csgpt.convert.runner import convert_all
+    from csgpt.dataset.build import build_dataset
+
+    parts = Path(args.output) / "parts"
+    converted = convert_all(args.inputs, parts, options_from(args), args.workers, args.executor, not args.no_progress)
+    rejected = ", ".join(f"{k} {v}" for k, v in sorted(converted.rejected.items())) or "none"
+    print(f"converted {converted.converted}, rejected {sum(converted.rejected.values())} ({rejected})")
+    summary = build_dataset(parts, args.output, _dataset_options(args, args.workers), not args.no_progress)
+    _print(summary, args.output)
+    return 0

@@ -1,0 +1,210 @@
+"""Converting many STEP files: worker processes with a time limit, a manifest, and resume.
+
+Each file is converted by :func:`csgpt.convert.convert.convert_one` in a worker process, so a
+crash or a hang inside FreeCAD costs that file only: a worker that overruns the time limit is
+killed and replaced, and the file is recorded as a time-out. Every result is appended to
+``manifest.jsonl`` in the output folder as soon as it is known; a run that is stopped and
+started again skips the files the manifest already holds, so nothing is lost or done twice.
+``executor="ray"`` runs the same function as Ray tasks instead, for clusters.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import time
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+from multiprocessing.connection import Connection, wait
+from pathlib import Path
+from typing import Any
+
+from csgpt.convert.convert import ConversionRecord, ConvertOptions, convert_one, part_id
+
+__all__ = ["ConvertSummary", "convert_all", "read_manifest", "step_files"]
+
+MANIFEST = "manifest.jsonl"
+
+
+def step_files(inputs: Iterable[str | Path]) -> list[Path]:
+    """The STEP files named, and those in the folders named, sorted and without repeats."""
+    found: dict[Path, None] = {}
+    for item in inputs:
+        p = Path(item)
+        if p.is_dir():
+            for f in sorted(p.rglob("*")):
+                if f.suffix.lower() in (".step", ".stp") and f.is_file():
+                    found[f] = None
+        else:
+            found[p] = None
+    return list(found)
+
+
+def read_manifest(output_dir: str | Path) -> list[dict[str, Any]]:
+    """The manifest's records; a last line cut short by a kill is dropped (and cut from the file)."""
+    path = Path(output_dir) / MANIFEST
+    if not path.exists():
+        return []
+    records, good = [], 0
+    with path.open("rb") as f:
+        for line in f:
+            try:
+                records.append(json.loads(line))
+            except ValueError:
+                break
+            good += len(line)
+    if good != path.stat().st_size:
+        with path.open("r+b") as f:
+            f.truncate(good)
+    return records
+
+
+@dataclass(frozen=True)
+class ConvertSummary:
+    converted: int
+    rejected: dict[str, int]
+    skipped: int
+    seconds: float
+    geouned_seconds: float
+
+
+def _worker(conn: Connection, output_dir: str, options: ConvertOptions) -> None:
+    while True:
+        try:
+            source = conn.recv()
+        except EOFError:
+            return
+        conn.send(convert_one(source, output_dir, options).to_json())
+
+
+class _Pool:
+    """Worker processes fed one file at a time, killed and replaced when a file overruns."""
+
+    def __init__(self, workers: int, output_dir: Path, options: ConvertOptions) -> None:
+        self.context = mp.get_context("spawn")
+        self.output_dir, self.options = output_dir, options
+        self.slots: list[tuple[Any, Connection] | None] = [None] * workers
+
+    def _start(self, i: int) -> tuple[Any, Connection]:
+        parent, child = self.context.Pipe()
+        process = self.context.Process(target=_worker, args=(child, str(self.output_dir), self.options), daemon=True)
+        process.start()
+        child.close()
+        self.slots[i] = (process, parent)
+        return process, parent
+
+    def run(self, sources: list[Path]) -> Iterator[dict[str, Any]]:
+        queue = list(reversed(sources))
+        busy: dict[int, tuple[Path, float]] = {}
+        while queue or busy:
+            for i in range(len(self.slots)):
+                if i not in busy and queue:
+                    _, conn = self.slots[i] or self._start(i)
+                    source = queue.pop()
+                    conn.send(str(source))
+                    busy[i] = (source, time.monotonic())
+            conns = {self.slots[i][1]: i for i in busy}  # type: ignore[index]
+            deadline = min(start for _, start in busy.values()) + self.options.time_limit
+            for conn in wait(list(conns), timeout=max(0.0, deadline - time.monotonic())):
+                i = conns[conn]  # type: ignore[index]
+                source, start = busy.pop(i)
+                try:
+                    yield conn.recv()  # type: ignore[union-attr]
+                except (EOFError, OSError):
+                    yield self._failed(i, source, "crash", "the worker process died", start)
+            now = time.monotonic()
+            for i, (source, start) in list(busy.items()):
+                if now - start >= self.options.time_limit:
+                    del busy[i]
+                    yield self._failed(i, source, "timeout", f"over {self.options.time_limit:g} s", start)
+
+    def _failed(self, i: int, source: Path, reason: str, detail: str, start: float) -> dict[str, Any]:
+        process, conn = self.slots[i]  # type: ignore[misc]
+        process.kill()
+        process.join()
+        conn.close()
+        self.slots[i] = None
+        record = ConversionRecord(str(source), part_id(source), "rejected", reason, detail)
+        record.seconds = time.monotonic() - start
+        return record.to_json()
+
+    def close(self) -> None:
+        for slot in self.slots:
+            if slot is not None:
+                slot[1].close()
+                slot[0].join(timeout=5)
+                if slot[0].is_alive():
+                    slot[0].kill()
+
+
+def _ray_run(sources: list[Path], output_dir: Path, options: ConvertOptions) -> Iterator[dict[str, Any]]:
+    import ray
+
+    if not ray.is_initialized():
+        ray.init(include_dashboard=False, log_to_driver=False)
+    task = ray.remote(max_retries=0)(convert_one)
+    pending = {task.remote(str(s), str(output_dir), options): (s, time.monotonic()) for s in sources}
+    while pending:
+        done, _ = ray.wait(list(pending), num_returns=1, timeout=1.0)
+        for ref in done:
+            source, start = pending.pop(ref)
+            try:
+                yield ray.get(ref).to_json()
+            except Exception as e:  # a worker that died: Ray raises its own error types
+                record = ConversionRecord(str(source), part_id(source), "rejected", "crash", f"{type(e).__name__}")
+                yield record.to_json()
+        now = time.monotonic()
+        for ref, (source, start) in list(pending.items()):
+            if now - start > options.time_limit:
+                ray.cancel(ref, force=True)
+                del pending[ref]
+                record = ConversionRecord(
+                    str(source), part_id(source), "rejected", "timeout", f"over {options.time_limit:g} s"
+                )
+                yield record.to_json()
+
+
+def convert_all(
+    inputs: Iterable[str | Path],
+    output_dir: str | Path,
+    options: ConvertOptions = ConvertOptions(),
+    workers: int = 2,
+    executor: str = "local",
+    progress: bool = True,
+) -> ConvertSummary:
+    """Convert every STEP file named or found in the folders named; resumes an earlier run."""
+    out = Path(output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    done = {r["source"] for r in read_manifest(out)}
+    sources = [s for s in step_files(inputs) if str(s) not in done]
+    start = time.perf_counter()
+    runner = _ray_run(sources, out, options) if executor == "ray" else None
+    pool = None
+    if runner is None:
+        pool = _Pool(max(1, workers), out, options)
+        runner = pool.run(sources)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(sources), unit="part", desc="convert", smoothing=0.1)
+    converted, rejected, geouned = 0, {}, 0.0
+    try:
+        with (out / MANIFEST).open("a", encoding="utf-8") as manifest:
+            for record in runner:
+                manifest.write(json.dumps(record, sort_keys=True) + "\n")
+                manifest.flush()
+                geouned += record.get("geouned_seconds", 0.0)
+                if record["status"] == "converted":
+                    converted += 1
+                else:
+                    rejected[record["reason"]] = rejected.get(record["reason"], 0) + 1
+                if bar is not None:
+                    bar.update()
+                    bar.set_postfix(ok=converted, rejected=sum(rejected.values()))
+    finally:
+        if bar is not None:
+            bar.close()
+        if pool is not None:
+            pool.close()
+    return ConvertSummary(converted, rejected, len(done), time.perf_counter() - start, geouned)

@@ -1,0 +1,92 @@
+"""Reading a STEP file with the CAD kernel: its solids, its volume and the kinds of its faces.
+
+The kernel converts the file's length unit to millimetres as it reads, so every number that
+leaves this module is in mm.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from csgpt.errors import CsgptError
+
+__all__ = ["StepSolid", "read_step", "unsupported_faces"]
+
+ALIGNED = 1e-9
+"""How far from a coordinate axis a plane's normal or a cylinder's axis may point (as 1 - |cos|)."""
+
+
+@dataclass(frozen=True)
+class StepSolid:
+    """What the converter needs of a STEP file.
+
+    Attributes:
+        shape: the kernel's shape (all solids of the file).
+        volume: total volume of the solids in mm^3.
+        solids: how many solids the file holds.
+        faces: face kinds, with ``plane``/``cylinder`` split into axis-aligned and ``tilted``.
+    """
+
+    shape: Any
+    volume: float
+    solids: int
+    faces: Counter[str]
+
+
+def _axis_aligned(direction: Any) -> bool:
+    return max(abs(direction.X()), abs(direction.Y()), abs(direction.Z())) >= 1.0 - ALIGNED
+
+
+def read_step(path: str | Path) -> StepSolid:
+    """Read a STEP file.
+
+    Raises:
+        CsgptError: the file cannot be read, or holds no solid.
+    """
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GeomAbs import GeomAbs_SurfaceType
+    from OCP.GProp import GProp_GProps
+    from OCP.IFSelect import IFSelect_RetDone
+    from OCP.STEPControl import STEPControl_Reader
+    from OCP.TopAbs import TopAbs_FACE, TopAbs_SOLID
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+
+    reader = STEPControl_Reader()
+    if not Path(path).is_file() or reader.ReadFile(str(path)) != IFSelect_RetDone:
+        raise CsgptError(f"{path}: not a readable STEP file")
+    reader.TransferRoots()
+    shape = reader.OneShape()
+    solids = 0
+    explorer = TopExp_Explorer(shape, TopAbs_SOLID)
+    while explorer.More():
+        solids += 1
+        explorer.Next()
+    if solids == 0:
+        raise CsgptError(f"{path}: the STEP file holds no solid")
+    props = GProp_GProps()
+    BRepGProp.VolumeProperties_s(shape, props)
+
+    faces: Counter[str] = Counter()
+    explorer = TopExp_Explorer(shape, TopAbs_FACE)
+    while explorer.More():
+        surface = BRepAdaptor_Surface(TopoDS.Face(explorer.Current()))
+        kind = surface.GetType()
+        if kind == GeomAbs_SurfaceType.GeomAbs_Plane:
+            faces["plane" if _axis_aligned(surface.Plane().Axis().Direction()) else "tilted plane"] += 1
+        elif kind == GeomAbs_SurfaceType.GeomAbs_Cylinder:
+            aligned = _axis_aligned(surface.Cylinder().Axis().Direction())
+            faces["cylinder" if aligned else "tilted cylinder"] += 1
+        else:
+            faces[str(kind.name).removeprefix("GeomAbs_").lower()] += 1
+        explorer.Next()
+    return StepSolid(shape, abs(props.Mass()), solids, faces)
+
+
+def unsupported_faces(step: StepSolid) -> list[str]:
+    """Face kinds that are not axis-aligned planes or axis-parallel cylinders, most common first."""
+    return [kind for kind, _ in step.faces.most_common() if kind not in ("plane", "cylinder")]

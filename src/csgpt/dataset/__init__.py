@@ -1,0 +1,1 @@
+"""From verified parts to training pairs: dedupe, orderings, cuts, scripts, Parquet shards."""
