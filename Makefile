@@ -6,14 +6,25 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint typecheck openmc-env bench clean
+FREECAD_LIB := /usr/lib/freecad-python3/lib
+CONVERT_STAMP := $(VENV)/.freecad-linked
+
+.PHONY: demo test lint typecheck openmc-env convert-env bench clean
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c "import ensurepip, venv" 2>/dev/null || (apt-get update -q && apt-get install -y -q python3-venv)
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -e '.[dev,cad]'
+	$(BIN)/pip install -q -e '.[dev,cad,convert,dataset,ray]'
 	touch $@
+
+# FreeCAD (for GEOUNED) comes from Debian and imports from Python 3.11; the venv sees it through a .pth file.
+$(CONVERT_STAMP): $(STAMP)
+	@test -d $(FREECAD_LIB) || (apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q freecad-python3)
+	printf '$(FREECAD_LIB)\n/usr/share/freecad/Mod/Part\n' > "$$($(BIN)/python -c 'import site; print(site.getsitepackages()[0])')/freecad.pth"
+	$(BIN)/python -c "import FreeCAD, geouned" && touch $@
+
+convert-env: $(CONVERT_STAMP)
 
 openmc-env:
 	bash scripts/make-openmc-env.sh
@@ -30,7 +41,7 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
-test: $(STAMP) openmc-env lint typecheck
+test: $(STAMP) $(CONVERT_STAMP) openmc-env lint typecheck
 	$(BIN)/python -m pytest -q
 
 bench: $(STAMP)

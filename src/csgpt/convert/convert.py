@@ -154,5 +154,9 @@ def convert_one(
         record.status, record.output = "converted", str(out)
     except _Rejected as r:
         record.reason, record.detail = r.reason, r.detail
+    except CsgptError as e:  # a check that cannot be made on these cells
+        record.reason, record.detail = "bad_cell", str(e)
+    except Exception as e:  # any other failure costs this file only, and is recorded
+        record.reason, record.detail = "crash", f"{type(e).__name__}: {e}"
     record.seconds = time.perf_counter() - start
     return record

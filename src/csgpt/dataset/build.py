@@ -31,7 +31,7 @@ from csgpt.errors import CsgptError
 from csgpt.script import read_script_file, write_pair
 from csgpt.script.reader import Limits
 
-__all__ = ["DatasetOptions", "DatasetSummary", "build_dataset", "load_parts", "test_split"]
+__all__ = ["DatasetOptions", "DatasetSummary", "build_dataset", "load_parts", "in_test_split"]
 
 COLUMNS = ("part_id", "input", "output", "reuse", "input_cells", "output_cells", "variant", "ordering", "cut", "text")
 
@@ -79,7 +79,7 @@ class DatasetSummary:
     cell_counts: dict[int, int]
 
 
-def test_split(part_id: str, test_percent: int) -> bool:
+def in_test_split(part_id: str, test_percent: int) -> bool:
     """Whether a part belongs to the test split: decided by its id's hash alone."""
     return int(hashlib.sha256(part_id.encode()).hexdigest()[:8], 16) % 100 < test_percent
 
@@ -236,7 +236,7 @@ def build_dataset(
     rows: dict[str, list[dict[str, Any]]] = {"train": [], "test": []}
     split_of = {}
     for r in results:
-        split = "test" if test_split(r["part_id"], options.test_percent) else "train"
+        split = "test" if in_test_split(r["part_id"], options.test_percent) else "train"
         split_of[r["part_id"]] = split
         rows[split].extend(r["rows"])
     for old in out.glob("*.parquet"):

@@ -1,0 +1,138 @@
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from csgpt.csg import check_part
+from csgpt.csg.transform import AXIS_SYMMETRIES, map_cells
+from csgpt.dataset.build import DatasetOptions, build_dataset, iter_rows, in_test_split
+from csgpt.dataset.canonical import bounding_box, signature
+from csgpt.examples import EXAMPLES
+from csgpt.script import read_completion, read_script
+from tests.helpers import write_parts_dir
+
+pytest.importorskip("pyarrow")
+
+
+def stretched(cells, factor):
+    """A different part: the cells stretched along x."""
+    from csgpt.csg.surfaces import XPlane
+
+    out = []
+    for c in cells:
+        halfspaces = []
+        for h in c.halfspaces:
+            s = h.surface
+            halfspaces.append(type(h)(XPlane(s.x0 * factor), h.sense) if isinstance(s, XPlane) else h)
+        out.append(type(c)(tuple(halfspaces)))
+    return tuple(out)
+
+
+@pytest.fixture
+def parts_dir(tmp_path):
+    parts = {name: build().cells for name, build in EXAMPLES.items()}
+    # Copies that are the same shape moved, scaled, turned or mirrored: all duplicates.
+    parts["zz-copy-1"] = map_cells(parts["pillar_block"], AXIS_SYMMETRIES[13], shift=(3, 4, 5), scale=2.5)
+    parts["zz-copy-2"] = map_cells(parts["bracket"], AXIS_SYMMETRIES[40], shift=(-7, 0, 1))
+    return write_parts_dir(tmp_path / "parts", parts)
+
+
+def test_duplicates_under_moves_scales_and_symmetries():
+    cells = EXAMPLES["manifold"]().cells
+    for symmetry in AXIS_SYMMETRIES:
+        assert signature(map_cells(cells, symmetry, shift=(1.5, -2, 7), scale=3.0)) == signature(cells)
+    assert signature(stretched(cells, 1.1)) != signature(cells)
+
+
+def test_pairs_are_valid_connected_splits(parts_dir, tmp_path):
+    out = tmp_path / "data"
+    summary = build_dataset(parts_dir, out, DatasetOptions(variant="cut_order", max_orderings=6), progress=False)
+    assert summary.parts == len(EXAMPLES) and summary.duplicates == 2
+    rows = [*iter_rows(out, "train"), *iter_rows(out, "test")]
+    assert sum(summary.rows.values()) == len(rows) > 0
+    for row in rows:
+        script = read_script(row["input"])
+        completion = read_completion(row["output"], script)
+        assert len(script.cells) == row["input_cells"] and len(completion.cells) == row["output_cells"]
+        assert check_part(script.cells + completion.cells).valid
+        assert check_part(script.cells).connected  # every prefix of a connected ordering is connected
+        used = {s for c in completion.cells for s in c.surfaces}
+        assert [n for n, s in script.names.items() if s in used and s in set(script.reuse)] == row["reuse"]
+        assert row["text"] == ""
+    for row in rows:  # every part is moved so that its bounding box starts at the origin
+        whole = read_script(row["input"] + row["output"])
+        assert bounding_box(whole.cells)[0] == [0.0, 0.0, 0.0]
+
+
+@pytest.mark.parametrize(("variant", "per_part"), [("none", lambda n: 1), ("cut", lambda n: n - 1)])
+def test_variants_without_orderings(parts_dir, tmp_path, variant, per_part):
+    out = tmp_path / variant
+    build_dataset(parts_dir, out, DatasetOptions(variant=variant), progress=False)
+    rows = [*iter_rows(out, "train"), *iter_rows(out, "test")]
+    counts = {}
+    for row in rows:
+        counts[row["part_id"]] = counts.get(row["part_id"], 0) + 1
+    for name, build in EXAMPLES.items():
+        assert counts[name] == per_part(len(build().cells))
+
+
+def test_same_inputs_same_bytes_and_resume(parts_dir, tmp_path):
+    options = DatasetOptions(variant="order", max_orderings=5, seed=3)
+    build_dataset(parts_dir, tmp_path / "a", options, progress=False)
+    build_dataset(parts_dir, tmp_path / "b", options, progress=False)
+    names = sorted(p.name for p in (tmp_path / "a").iterdir() if p.is_file())
+    assert names == sorted(p.name for p in (tmp_path / "b").iterdir() if p.is_file())
+    for name in names:
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes(), name
+    # Lose half of the per-part work, as a killed run would, and build again.
+    for work in sorted((tmp_path / "a" / ".work").iterdir())[::2]:
+        work.unlink()
+    build_dataset(parts_dir, tmp_path / "a", options, progress=False)
+    for name in names:
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes(), name
+
+
+def test_split_is_stable_when_parts_are_added():
+    ids = [f"part-{i}" for i in range(2000)]
+    test = {i for i in ids if in_test_split(i, 10)}
+    assert 150 < len(test) < 250
+    assert {i for i in ids[:1000] if in_test_split(i, 10)} == test & set(ids[:1000])
+
+
+def test_a_killed_build_resumes(tmp_path):
+    base = EXAMPLES["pillar_block"]().cells
+    parts = {f"p{i:03d}": stretched(base, 1 + i / 100) for i in range(60)}
+    parts_dir = write_parts_dir(tmp_path / "parts", parts)
+    out = tmp_path / "data"
+    command = [sys.executable, "-m", "csgpt", "dataset", str(parts_dir), "-o", str(out), "--workers", "1",
+               "--no-progress", "--variant", "cut_order", "--max-orderings", "8"]  # fmt: skip
+    process = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and len(list((out / ".work").glob("*.json"))) < 10:
+        time.sleep(0.02)
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    assert 10 <= len(list((out / ".work").glob("*.json"))) < 60, "the build should be killed part way"
+    subprocess.run(command, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    reference = tmp_path / "reference"
+    build_dataset(parts_dir, reference, DatasetOptions(variant="cut_order", max_orderings=8, workers=1), progress=False)
+    for shard in sorted(reference.glob("*.parquet")):
+        assert (out / shard.name).read_bytes() == shard.read_bytes()
+
+
+def test_loads_with_datasets(parts_dir, tmp_path):
+    datasets = pytest.importorskip("datasets")
+    out = tmp_path / "data"
+    summary = build_dataset(parts_dir, out, DatasetOptions(variant="cut", test_percent=30), progress=False)
+    loaded = datasets.load_dataset("parquet", data_dir=str(out), cache_dir=str(tmp_path / "cache"))
+    assert {k: len(v) for k, v in loaded.items()} == summary.rows
+    assert set(loaded["train"].column_names) >= {"part_id", "input", "output", "reuse", "input_cells", "output_cells",
+                                                 "variant", "text"}  # fmt: skip
+    assert (out / "parts_by_cells.png").stat().st_size > 1000
+    assert Path(out / "dataset.json").exists()
+    assert np.isin(list(summary.cell_counts), [2, 3, 10]).all()
