@@ -10,7 +10,7 @@ import pytest
 
 from csgpt.csg import check_part
 from csgpt.csg.transform import AXIS_SYMMETRIES, map_cells
-from csgpt.dataset.build import DatasetOptions, build_dataset, iter_rows, in_test_split
+from csgpt.dataset.build import DatasetOptions, build_dataset, in_test_split, iter_rows
 from csgpt.dataset.canonical import bounding_box, signature
 from csgpt.examples import EXAMPLES
 from csgpt.script import read_completion, read_script
