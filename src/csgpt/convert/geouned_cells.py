@@ -16,6 +16,7 @@ from dataclasses import fields, replace
 
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import AxisCylinder, Plane, Surface, XPlane, YPlane, ZPlane, other_axes
+from csgpt.convert.step_file import ALIGNED
 from csgpt.script.writer import DECIMALS
 
 __all__ = ["project_cells", "to_millimetres"]
@@ -49,7 +50,7 @@ def _as_axis_plane(h: Halfspace) -> Halfspace:
         return h
     normal = (s.a, s.b, s.c)
     for axis, n in enumerate(normal):
-        if abs(abs(n) - 1.0) < 1e-9:
+        if abs(n) >= 1.0 - ALIGNED:
             sign = 1 if n > 0 else -1
             return Halfspace(_PLANES[axis](_snap(s.d / n)), h.sense * sign)  # type: ignore[arg-type]
     return h

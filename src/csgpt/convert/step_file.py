@@ -15,8 +15,13 @@ from csgpt.errors import CsgptError
 
 __all__ = ["StepSolid", "read_step", "unsupported_faces"]
 
-ALIGNED = 1e-9
-"""How far from a coordinate axis a plane's normal or a cylinder's axis may point (as 1 - |cos|)."""
+ALIGNED = 5e-7
+"""How far from a coordinate axis a plane's normal or a cylinder's axis may point, as ``1 - |cos|``.
+
+About 1e-3 rad: real parts have faces that a designer drew axis-aligned and that the CAD
+export tilted by 1e-4 rad (ABC part 00001906); the converter snaps them, and the volume
+check then says whether snapping kept the part.
+"""
 
 
 @dataclass(frozen=True)
