@@ -220,8 +220,10 @@ def region_area(
         v0, v1 = max(v0, cv - r), min(v1, cv + r)
     if u0 >= u1 or v0 >= v1:
         return 0.0
-    if not all(math.isfinite(x) for x in (u0, u1, v0, v1)):
-        return math.inf
     us = interval_complement(sorted(u_bands), u0, u1)
     vs = interval_complement(sorted(v_bands), v0, v1)
+    if not us or not vs:
+        return 0.0
+    if not all(math.isfinite(x) for x in (u0, u1, v0, v1)):
+        return math.inf
     return sum(_rectangle_area(a, b, discs, holes) for a in us for b in vs)

@@ -14,7 +14,7 @@ AREA = 1e-6
 VOLUME = 1e-6
 """A cell or an overlap larger than this has positive volume (mm^3)."""
 
-QUADRATURE_NODES = 12
+QUADRATURE_NODES = 10
 """Gauss-Legendre nodes per sub-interval where a volume or area must be integrated numerically."""
 
 QUADRATURE_RELATIVE = 1e-9

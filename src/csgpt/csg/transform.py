@@ -67,7 +67,9 @@ def _map_surface(s: Surface, perm: Vector, signs: Vector, shift: Vector, scale: 
     for axis, (p, d) in enumerate(zip((s.x0, s.y0, s.z0), (s.dx, s.dy, s.dz))):
         point[int(perm[axis])] = coordinate(axis, p)
         direction[int(perm[axis])] = signs[axis] * d
-    return Cylinder(*point, scale * s.r, *direction), 1
+    x0, y0, z0 = point
+    dx, dy, dz = direction
+    return Cylinder(x0, y0, z0, scale * s.r, dx, dy, dz), 1
 
 
 def map_cells(

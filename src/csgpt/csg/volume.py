@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
+from itertools import combinations
 
 from csgpt.csg import tolerances
 from csgpt.csg.aligned import AlignedCell, align
@@ -19,6 +20,9 @@ from csgpt.csg.quadrature import integrate
 from csgpt.csg.surfaces import other_axes
 
 __all__ = ["cell_volume", "is_bounded", "is_empty", "overlap_volume", "slice_area"]
+
+MAX_INCLUSION_EXCLUSION = 4
+"""Most holes across the main axis that are taken out by inclusion-exclusion (2^n terms)."""
 
 
 def slice_area(cell: AlignedCell, axis: int, t: float) -> float:
@@ -118,6 +122,17 @@ def _volume(cell: AlignedCell) -> float:
     lo, hi = _range(cell, axis)
     if len(counts) <= 1:  # a prism: every cross-section is the same
         return slice_area(cell, axis, 0.5 * (lo + hi)) * (hi - lo)
+    across = tuple(c for c in cell.outside if c.axis != axis)
+    if across and len(across) <= MAX_INCLUSION_EXCLUSION:
+        # Holes across the main axis, by inclusion-exclusion: the cell without them is often a
+        # prism, and each hole's share is cut to the hole's small box.
+        base = AlignedCell(cell.planes, cell.inside, tuple(c for c in cell.outside if c.axis == axis))
+        if _is_bounded(base):
+            total = 0.0
+            for k in range(len(across) + 1):
+                for holes in combinations(across, k):
+                    total += (-1) ** k * _volume(AlignedCell(base.planes, base.inside + holes, base.outside))
+            return max(total, 0.0)
     return integrate(lambda t: slice_area(cell, axis, t), lo, hi, _breakpoints(cell, axis))
 
 
