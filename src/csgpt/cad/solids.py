@@ -13,7 +13,7 @@ import math
 from collections.abc import Iterable, Sequence
 
 from csgpt.csg.cells import Cell, Part
-from csgpt.csg.surfaces import AxisCylinder, AxisPlane, other_axes
+from csgpt.csg.surfaces import AxisCylinder, AxisPlane, Plane, other_axes
 from csgpt.errors import GeometryError, UnsupportedSurfaceError
 
 try:
@@ -91,7 +91,7 @@ def world_box(cells: Iterable[Cell], margin: float = WORLD_MARGIN) -> World:
             elif isinstance(s, AxisCylinder):
                 for axis, centre in zip(other_axes(s.axis), s.center):
                     values[axis] += [centre - s.r, centre + s.r]
-            else:
+            elif not isinstance(s, Plane):
                 raise UnsupportedSurfaceError(s)
     lo = [min(v, default=0.0) - margin for v in values]
     hi = [max(v, default=0.0) + margin for v in values]
@@ -180,9 +180,25 @@ def plane_box(cell: Cell, world: World) -> World:
                 lo[s.axis] = max(lo[s.axis], s.offset)
             else:
                 hi[s.axis] = min(hi[s.axis], s.offset)
-        elif not isinstance(s, AxisCylinder):
+        elif not isinstance(s, (AxisCylinder, Plane)):
             raise UnsupportedSurfaceError(s)
     return (lo[0], hi[0]), (lo[1], hi[1]), (lo[2], hi[2])
+
+
+def _half_space(plane: Plane, sense: int, world: World) -> TopoDS_Shape:
+    """The kept side of a general plane, as a box large enough to hold the world box."""
+    normal = [plane.a, plane.b, plane.c]
+    length = math.sqrt(sum(n * n for n in normal))
+    normal = [sense * n / length for n in normal]
+    centre = [0.5 * (lo + hi) for lo, hi in world]
+    size = 4.0 * math.sqrt(sum((hi - lo) ** 2 for lo, hi in world))
+    # The world's centre dropped onto the plane, then the box's corner half its size aside.
+    along = (sum(n * c for n, c in zip((plane.a, plane.b, plane.c), centre)) - plane.d) / length
+    foot = [c - sense * along * n for c, n in zip(centre, normal)]
+    frame = gp_Ax2(gp_Pnt(*foot), gp_Dir(*normal))
+    x, y = frame.XDirection(), frame.YDirection()
+    corner = [f - 0.5 * size * (a + b) for f, a, b in zip(foot, (x.X(), x.Y(), x.Z()), (y.X(), y.Y(), y.Z()))]
+    return BRepPrimAPI_MakeBox(gp_Ax2(gp_Pnt(*corner), gp_Dir(*normal), x), size, size, size).Shape()
 
 
 def cell_solid(cell: Cell, world: World | None = None, *, seam_angle: float = SEAM_ANGLE) -> TopoDS_Shape:
@@ -192,7 +208,7 @@ def cell_solid(cell: Cell, world: World | None = None, *, seam_angle: float = SE
     are cut away, each in the order the cell lists them.
 
     Raises:
-        UnsupportedSurfaceError: the cell has a general plane or cylinder.
+        UnsupportedSurfaceError: the cell has a general cylinder (general planes are cut last).
         GeometryError: the kernel failed a boolean operation.
     """
     world = world_box([cell]) if world is None else world
@@ -207,6 +223,9 @@ def cell_solid(cell: Cell, world: World | None = None, *, seam_angle: float = SE
         shape = common(shape, _cylinder(c, world, seam_angle))
     for c in outside:
         shape = cut(shape, _cylinder(c, world, seam_angle))
+    for h in cell.halfspaces:
+        if isinstance(h.surface, Plane):
+            shape = common(shape, _half_space(h.surface, h.sense, world))
     return shape
 
 

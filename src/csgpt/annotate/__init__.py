@@ -1,0 +1,11 @@
+"""Text for the output of each pair: an offline note read off the cells, or a vision-language model.
+
+:func:`csgpt.annotate.describe.describe` writes the offline note for one pair;
+:func:`annotate_dataset` fills the text column of a dataset folder with either annotator;
+:class:`VlmClient` asks an OpenAI-compatible endpoint with the paper's prompt (:data:`PAPER_PROMPT`).
+"""
+
+from csgpt.annotate.annotate import AnnotateOptions, AnnotateReport, annotate_dataset
+from csgpt.annotate.vlm import PAPER_PROMPT, VlmClient, VlmOptions
+
+__all__ = ["PAPER_PROMPT", "AnnotateOptions", "AnnotateReport", "VlmClient", "VlmOptions", "annotate_dataset"]
