@@ -1,23 +1,59 @@
 """Verifying a conversion: the exact checks of the core, or the CAD kernel's where the core has none.
 
 GEOUNED sometimes leaves auxiliary planes that are not axis-aligned; the core does not model
-those, so cells with them are checked on the CAD kernel instead (slower, equally exact).
+those, so cells with them are checked on the CAD kernel instead: each cell's solid once, and
+only the pairs whose boxes meet. (The kernel's full reference, :mod:`csgpt.cad.reference`,
+builds every solid in several ways to outvote the kernel's rare slips; a conversion cannot
+afford that per pair, and the total-volume comparison catches a slip that matters.)
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
+from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell
-from csgpt.csg.checks import PartCheck, check_part
+from csgpt.csg.checks import Pair, PartCheck, check_part, components
 
 __all__ = ["check_cells"]
+
+
+def _kernel_check(cells: Sequence[Cell]) -> PartCheck:
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+
+    from csgpt.cad.solids import cell_solid, common, fuse, reaches_world, shape_area, shape_volume, world_box
+
+    world = world_box(cells)
+    solids = [cell_solid(c, world) for c in cells]
+    bounded = tuple(not reaches_world(s, world) for s in solids)
+    volumes = tuple(shape_volume(s) if b else math.inf for s, b in zip(solids, bounded))
+    areas = [shape_area(s) for s in solids]
+    boxes = []
+    for s in solids:
+        box = Bnd_Box()
+        BRepBndLib.Add_s(s, box)
+        boxes.append(box)
+    overlaps: dict[Pair, float] = {}
+    contacts: dict[Pair, float] = {}
+    for i in range(len(cells)):
+        for j in range(i + 1, len(cells)):
+            if boxes[i].IsVoid() or boxes[j].IsVoid() or boxes[i].IsOut(boxes[j]):
+                continue
+            shared = shape_volume(common(solids[i], solids[j]))
+            if shared > tolerances.VOLUME:
+                overlaps[i, j] = shared
+                continue
+            area = 0.5 * (areas[i] + areas[j] - shape_area(fuse(solids[i], solids[j])))
+            if area > tolerances.AREA:
+                contacts[i, j] = area
+    groups = components(len(cells), list(overlaps) + list(contacts))
+    return PartCheck(volumes, bounded, overlaps, contacts, tuple(tuple(g) for g in groups))
 
 
 def check_cells(cells: Sequence[Cell]) -> PartCheck:
     """Volumes, boundedness, overlaps and contacts of the cells, by the fastest exact route."""
     if all(c.is_axis_aligned for c in cells):
         return check_part(cells)
-    from csgpt.cad.reference import reference_check_part
-
-    return reference_check_part(cells)
+    return _kernel_check(cells)
