@@ -36,7 +36,8 @@ def test_large_abc_parts_are_rejected_for_their_cell_count_at_the_default(tmp_pa
 
 def _check_converted(tmp_path: Path, count: int) -> None:
     records = read_manifest(tmp_path)
-    assert [r["status"] for r in records] == ["converted"] * count, [r["detail"] for r in records]
+    failed = [(Path(r["source"]).name, r["reason"], r["detail"]) for r in records if r["status"] != "converted"]
+    assert len(records) == count and not failed, failed
     for r in records:
         assert r["csg_volume"] == pytest.approx(r["cad_volume"], rel=1e-3)
 

@@ -14,9 +14,9 @@ from __future__ import annotations
 import math
 from dataclasses import fields, replace
 
+from csgpt.convert.step_file import ALIGNED
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import AxisCylinder, Plane, Surface, XPlane, YPlane, ZPlane, other_axes
-from csgpt.convert.step_file import ALIGNED
 from csgpt.script.writer import DECIMALS
 
 __all__ = ["project_cells", "to_millimetres"]
