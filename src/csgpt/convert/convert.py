@@ -6,7 +6,8 @@ The steps, each of which either passes or rejects the file with its reason:
    or axis-parallel cylinders are an unsupported surface, named by kind);
 2. decompose it with GEOUNED (GEOUNED error) and read GEOUNED's script without running it;
 3. turn the cells into mm with axis-aligned surfaces where GEOUNED's auxiliary planes allow;
-4. count the cells (too few, too many);
+4. drop cells of no volume (GEOUNED leaves slivers; an unbounded cell is a bad cell), then
+   count the cells (too few, too many);
 5. verify: every cell bounded and non-empty, no two cells overlapping, and the cells' total
    volume equal to the CAD solid's within the tolerance (volume mismatch, overlap, bad cell).
 
@@ -16,6 +17,7 @@ A converted part is written as a script; nothing is written for a rejected one.
 from __future__ import annotations
 
 import hashlib
+import math
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -25,7 +27,9 @@ from csgpt.convert.geouned_cells import project_cells
 from csgpt.convert.geouned_run import GeounedError, run_geouned
 from csgpt.convert.geouned_script import read_geouned_script
 from csgpt.convert.step_file import read_step, unsupported_faces
-from csgpt.csg.cells import Cell
+from csgpt.csg import tolerances
+from csgpt.csg.cells import Cell, Halfspace
+from csgpt.csg.surfaces import XPlane, YPlane, ZPlane
 from csgpt.errors import CsgptError
 
 __all__ = ["ConvertOptions", "ConversionRecord", "REASONS", "convert_one", "part_id"]
@@ -95,6 +99,38 @@ class _Rejected(Exception):
         self.reason, self.detail = reason, detail
 
 
+def _within_box(cells: tuple[Cell, ...], box: tuple[list[float], list[float]]) -> tuple[Cell, ...]:
+    """GEOUNED drops a cell's planes that its solid's bounding box makes redundant, which can leave
+    the cell open; the box's planes close it again (only on the axes where the cell is open)."""
+    from csgpt.convert.verify import open_sides
+
+    planes = (XPlane, YPlane, ZPlane)
+    out = []
+    for cell, sides in zip(cells, open_sides(cells)):
+        extra = [Halfspace(planes[axis](box[0 if low else 1][axis]), 1 if low else -1) for axis, low in sides]
+        out.append(Cell(cell.halfspaces + tuple(extra)) if extra else cell)
+    return tuple(out)
+
+
+def _without_empty_cells(
+    cells: tuple[Cell, ...], box: tuple[list[float], list[float]], record: ConversionRecord
+) -> tuple[Cell, ...]:
+    """The cells closed by the solid's box and less those of no volume (GEOUNED leaves slivers)."""
+    from csgpt.convert.verify import cell_volumes
+
+    volumes = cell_volumes(cells)
+    if any(math.isinf(v) for v in volumes):
+        cells = _within_box(cells, box)
+        volumes = cell_volumes(cells)
+    unbounded = [i + 1 for i, v in enumerate(volumes) if math.isinf(v)]
+    if unbounded:
+        raise _Rejected("bad_cell", f"cells {unbounded} of GEOUNED's output are unbounded")
+    kept = tuple(c for c, v in zip(cells, volumes) if v > tolerances.VOLUME)
+    if len(kept) < len(cells):
+        record.detail = f"dropped {len(cells) - len(kept)} empty cells of GEOUNED's output"
+    return kept
+
+
 def _verify(cells: tuple[Cell, ...], cad_volume: float, options: ConvertOptions) -> float:
     """Check the cells against the CAD solid; returns their total volume."""
     from csgpt.convert.verify import check_cells
@@ -141,6 +177,7 @@ def convert_one(
         if script.unknown:
             raise _Rejected("unsupported_surface", "GEOUNED used " + ", ".join(script.unknown))
         cells = tuple(c for solid in script.solids for c in project_cells(solid))
+        cells = _without_empty_cells(cells, step.box, record)
         record.cells = len(cells)
         if len(cells) < options.min_cells:
             raise _Rejected("too_few_cells", f"{len(cells)} cells, fewer than {options.min_cells}")
@@ -153,7 +190,7 @@ def convert_one(
         tmp.replace(out)  # atomic: a part file is whole or absent
         record.status, record.output = "converted", str(out)
     except _Rejected as r:
-        record.reason, record.detail = r.reason, r.detail
+        record.reason, record.detail = r.reason, "; ".join(d for d in (record.detail, r.detail) if d)
     except CsgptError as e:  # a check that cannot be made on these cells
         record.reason, record.detail = "bad_cell", str(e)
     except Exception as e:  # any other failure costs this file only, and is recorded

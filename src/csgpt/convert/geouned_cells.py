@@ -14,7 +14,6 @@ from __future__ import annotations
 import math
 from dataclasses import fields, replace
 
-from csgpt.convert.step_file import ALIGNED
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import AxisCylinder, Plane, Surface, XPlane, YPlane, ZPlane, other_axes
 from csgpt.script.writer import DECIMALS
@@ -25,6 +24,10 @@ CM = 10.0
 _PLANES = (XPlane, YPlane, ZPlane)
 _LENGTHS = {"x0", "y0", "z0", "r", "d"}
 _ON_PLANE = 1e-6  # mm: how close a chord's end must be to the diagonal plane
+SNAP = 1e-12
+"""A general plane becomes an axis plane only when its normal is that axis up to rounding: snapping
+a face that is really tilted (by 1e-4 rad, say) turns GEOUNED's converging planes into parallel
+ones and its cells into unbounded slabs."""
 
 
 def _snap(x: float) -> float:
@@ -50,7 +53,7 @@ def _as_axis_plane(h: Halfspace) -> Halfspace:
         return h
     normal = (s.a, s.b, s.c)
     for axis, n in enumerate(normal):
-        if abs(n) >= 1.0 - ALIGNED:
+        if abs(n) >= 1.0 - SNAP:
             sign = 1 if n > 0 else -1
             return Halfspace(_PLANES[axis](_snap(s.d / n)), h.sense * sign)  # type: ignore[arg-type]
     return h

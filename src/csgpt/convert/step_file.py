@@ -19,8 +19,8 @@ ALIGNED = 5e-7
 """How far from a coordinate axis a plane's normal or a cylinder's axis may point, as ``1 - |cos|``.
 
 About 1e-3 rad: real parts have faces that a designer drew axis-aligned and that the CAD
-export tilted by 1e-4 rad (ABC part 00001906); the converter snaps them, and the volume
-check then says whether snapping kept the part.
+export tilted by 1e-4 rad (ABC part 00001906). Such a part passes the filter; GEOUNED's planes
+for those faces stay general planes, which the converter checks on the CAD kernel.
 """
 
 
@@ -33,12 +33,14 @@ class StepSolid:
         volume: total volume of the solids in mm^3.
         solids: how many solids the file holds.
         faces: face kinds, with ``plane``/``cylinder`` split into axis-aligned and ``tilted``.
+        box: the solids' bounding box, (low corner, high corner), snapped to the script format's decimals.
     """
 
     shape: Any
     volume: float
     solids: int
     faces: Counter[str]
+    box: tuple[list[float], list[float]]
 
 
 def _axis_aligned(direction: Any) -> bool:
@@ -51,7 +53,9 @@ def read_step(path: str | Path) -> StepSolid:
     Raises:
         CsgptError: the file cannot be read, or holds no solid.
     """
+    from OCP.Bnd import Bnd_Box
     from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.BRepBndLib import BRepBndLib
     from OCP.BRepGProp import BRepGProp
     from OCP.GeomAbs import GeomAbs_SurfaceType
     from OCP.GProp import GProp_GProps
@@ -89,7 +93,14 @@ def read_step(path: str | Path) -> StepSolid:
         else:
             faces[str(kind.name).removeprefix("GeomAbs_").lower()] += 1
         explorer.Next()
-    return StepSolid(shape, abs(props.Mass()), solids, faces)
+    bounds = Bnd_Box()
+    BRepBndLib.AddOptimal_s(shape, bounds, False, False)
+    low, high = bounds.CornerMin(), bounds.CornerMax()
+    box = (
+        [round(v, 6) + 0.0 for v in (low.X(), low.Y(), low.Z())],
+        [round(v, 6) + 0.0 for v in (high.X(), high.Y(), high.Z())],
+    )
+    return StepSolid(shape, abs(props.Mass()), solids, faces, box)
 
 
 def unsupported_faces(step: StepSolid) -> list[str]:

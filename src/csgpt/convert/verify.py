@@ -16,7 +16,7 @@ from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell
 from csgpt.csg.checks import Pair, PartCheck, check_part, components
 
-__all__ = ["check_cells"]
+__all__ = ["cell_volumes", "check_cells", "open_sides"]
 
 
 def _kernel_check(cells: Sequence[Cell]) -> PartCheck:
@@ -50,6 +50,47 @@ def _kernel_check(cells: Sequence[Cell]) -> PartCheck:
                 contacts[i, j] = area
     groups = components(len(cells), list(overlaps) + list(contacts))
     return PartCheck(volumes, bounded, overlaps, contacts, tuple(tuple(g) for g in groups))
+
+
+def cell_volumes(cells: Sequence[Cell]) -> list[float]:
+    """Each cell's volume (``inf`` when unbounded): the core's where it can, the kernel's elsewhere."""
+    from csgpt.csg.volume import cell_volume
+
+    volumes = [cell_volume(c) if c.is_axis_aligned else math.nan for c in cells]
+    if any(math.isnan(v) for v in volumes):
+        from csgpt.cad.solids import cell_solid, reaches_world, shape_volume, world_box
+
+        world = world_box(cells)
+        for i, c in enumerate(cells):
+            if math.isnan(volumes[i]):
+                solid = cell_solid(c, world)
+                volumes[i] = math.inf if reaches_world(solid, world) else shape_volume(solid)
+    return volumes
+
+
+def open_sides(cells: Sequence[Cell]) -> list[list[tuple[int, bool]]]:
+    """For each cell, the (axis, low side) pairs along which its solid runs out to the world box."""
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+
+    from csgpt.cad.solids import cell_solid, is_void, world_box
+
+    world = world_box(cells)
+    sides = []
+    for c in cells:
+        solid = cell_solid(c, world)
+        found: list[tuple[int, bool]] = []
+        if not is_void(solid):
+            box = Bnd_Box()
+            BRepBndLib.Add_s(solid, box, False)
+            low, high = box.CornerMin(), box.CornerMax()
+            for axis, (a, b) in enumerate(zip((low.X(), low.Y(), low.Z()), (high.X(), high.Y(), high.Z()))):
+                if a <= world[axis][0] + 1.0:
+                    found.append((axis, True))
+                if b >= world[axis][1] - 1.0:
+                    found.append((axis, False))
+        sides.append(found)
+    return sides
 
 
 def check_cells(cells: Sequence[Cell]) -> PartCheck:
