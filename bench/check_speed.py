@@ -1,8 +1,9 @@
 """How much faster the fast checks are than the CAD kernel's reference checks, on 10-cell parts.
 
 Runs :func:`csgpt.csg.check_part` and :func:`csgpt.cad.reference.reference_check_part` on the
-same parts, on one core, several times each, and prints the median milliseconds per part and
-their ratio. Targets: the fast checks take under 20 ms per part and run at least 50x faster.
+same parts, on one core, several times each, and prints the median CPU milliseconds per part
+(process time, so that other work on the machine does not count) and their ratio. Targets: the
+fast checks take under 20 ms per part and run at least 50x faster.
 
     python bench/check_speed.py [--repeats 30] [--reference-repeats 3]
 """
@@ -70,12 +71,12 @@ PARTS: dict[str, Callable[[], Part]] = {
 
 
 def median_ms(run: Callable[[], PartCheck], repeats: int) -> tuple[float, PartCheck]:
-    """The median wall time of ``repeats`` runs in milliseconds, and the last result."""
+    """The median CPU time of ``repeats`` runs in milliseconds, and the last result."""
     times = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()
         result = run()
-        times.append(1000.0 * (time.perf_counter() - start))
+        times.append(1000.0 * (time.process_time() - start))
     return statistics.median(times), result
 
 
@@ -98,7 +99,7 @@ def main() -> None:
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     from csgpt.cad.reference import reference_check_part
 
-    print(f"median of {args.repeats} fast runs and {args.reference_repeats} reference runs per part, one core\n")
+    print(f"median CPU time of {args.repeats} fast and {args.reference_repeats} reference runs per part, one core\n")
     header = f"{'part':<16}{'cells':>6}{'fast ms':>10}{'reference ms':>14}{'ratio':>8}  same verdicts"
     print(header)
     print("-" * len(header))
