@@ -29,10 +29,14 @@ convert-env: $(CONVERT_STAMP)
 openmc-env:
 	bash scripts/make-openmc-env.sh
 
-demo: $(STAMP)
+# The main job until a model ships: a part the project makes, through the CAD kernel and GEOUNED and back.
+demo: $(CONVERT_STAMP)
 	@mkdir -p demo-out
-	$(BIN)/csgpt example pillar_block -o demo-out/pillar_block.py
-	$(BIN)/csgpt check demo-out/pillar_block.py
+	$(BIN)/csgpt example manifold -o demo-out/manifold.py
+	$(BIN)/csgpt export demo-out/manifold.py -o demo-out/manifold.step
+	$(BIN)/csgpt convert demo-out/manifold.step -o demo-out/parts --no-progress
+	$(BIN)/csgpt check demo-out/parts/manifold-*.py
+	$(BIN)/csgpt render demo-out/manifold.py -o demo-out/manifold.png
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests bench
@@ -44,8 +48,10 @@ typecheck: $(STAMP)
 test: $(STAMP) $(CONVERT_STAMP) openmc-env lint typecheck
 	$(BIN)/python -m pytest -q
 
-bench: $(STAMP)
+bench: $(CONVERT_STAMP)
 	$(BIN)/python bench/check_speed.py
+	$(BIN)/python bench/convert_speed.py
+	$(BIN)/python bench/render_speed.py
 
 clean:
 	rm -rf $(VENV) .venv-openmc demo-out .pytest_cache .mypy_cache .ruff_cache
