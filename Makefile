@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 	@$(PYTHON) -c "import ensurepip, venv" 2>/dev/null || (apt-get update -q && apt-get install -y -q python3-venv)
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -e '.[dev,cad,convert,dataset,ray]'
+	$(BIN)/pip install -q -e '.[dev,cad,convert,dataset,synth,ray]'
 	touch $@
 
 # FreeCAD (for GEOUNED) comes from Debian and imports from Python 3.11; the venv sees it through a .pth file.
