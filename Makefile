@@ -15,7 +15,8 @@ $(STAMP): pyproject.toml
 	@$(PYTHON) -c "import ensurepip, venv" 2>/dev/null || (apt-get update -q && apt-get install -y -q python3-venv)
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -e '.[dev,cad,convert,dataset,synth,ray]'
+	$(BIN)/pip install -q torch==2.13.0  # the CPU wheel; an unpinned torch pulls a CUDA build
+	$(BIN)/pip install -q -e '.[dev,cad,convert,dataset,synth,ray,train]'
 	touch $@
 
 # FreeCAD (for GEOUNED) comes from Debian and imports from Python 3.11; the venv sees it through a .pth file.
