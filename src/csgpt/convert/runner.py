@@ -21,7 +21,7 @@ from typing import Any
 
 from csgpt.convert.convert import ConversionRecord, ConvertOptions, convert_one, part_id
 
-__all__ = ["ConvertSummary", "convert_all", "read_manifest", "step_files"]
+__all__ = ["ConvertSummary", "convert_all", "read_jsonl", "read_manifest", "step_files"]
 
 MANIFEST = "manifest.jsonl"
 
@@ -42,7 +42,11 @@ def step_files(inputs: Iterable[str | Path]) -> list[Path]:
 
 def read_manifest(output_dir: str | Path) -> list[dict[str, Any]]:
     """The manifest's records; a last line cut short by a kill is dropped (and cut from the file)."""
-    path = Path(output_dir) / MANIFEST
+    return read_jsonl(Path(output_dir) / MANIFEST)
+
+
+def read_jsonl(path: Path) -> list[dict[str, Any]]:
+    """The records of an append-only JSON-lines file; a last line cut short is dropped and cut off."""
     if not path.exists():
         return []
     records, good = [], 0

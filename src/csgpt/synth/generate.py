@@ -235,21 +235,9 @@ def write_part(seed: int, index: int, out_dir: str | Path) -> dict[str, Any]:
 
 def read_manifest(out_dir: str | Path) -> list[dict[str, Any]]:
     """The manifest's records; a last line cut short by a kill is dropped (and cut from the file)."""
-    path = Path(out_dir) / MANIFEST
-    if not path.exists():
-        return []
-    records, good = [], 0
-    with path.open("rb") as f:
-        for line in f:
-            try:
-                records.append(json.loads(line))
-            except ValueError:
-                break
-            good += len(line)
-    if good != path.stat().st_size:
-        with path.open("r+b") as f:
-            f.truncate(good)
-    return records
+    from csgpt.convert.runner import read_jsonl
+
+    return read_jsonl(Path(out_dir) / MANIFEST)
 
 
 def _write_manifest(out: Path, records: list[dict[str, Any]]) -> None:
