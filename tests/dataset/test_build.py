@@ -1,3 +1,4 @@
+import json
 import os
 import signal
 import subprocess
@@ -97,11 +98,22 @@ def test_same_inputs_same_bytes_and_resume(parts_dir, tmp_path):
         assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes(), name
 
 
-def test_split_is_stable_when_parts_are_added():
+def test_split_is_stable_when_parts_are_added(tmp_path):
     ids = [f"part-{i}" for i in range(2000)]
-    test = {i for i in ids if in_test_split(i, 10)}
-    assert 150 < len(test) < 250
-    assert {i for i in ids[:1000] if in_test_split(i, 10)} == test & set(ids[:1000])
+    assert 150 < sum(in_test_split(i, 10) for i in ids) < 250  # about the share asked for
+    base = EXAMPLES["pillar_block"]().cells
+    parts = {f"p{i:03d}": stretched(base, 1 + i / 100) for i in range(40)}
+    build_dataset(write_parts_dir(tmp_path / "few", dict(list(parts.items())[:20])), tmp_path / "a",
+                  DatasetOptions(variant="none", test_percent=30), progress=False)  # fmt: skip
+    build_dataset(write_parts_dir(tmp_path / "all", parts), tmp_path / "b",
+                  DatasetOptions(variant="none", test_percent=30), progress=False)  # fmt: skip
+
+    def splits(folder):
+        return {p["part_id"]: p["split"] for p in json.loads((folder / "dataset.json").read_text())["parts"]}
+
+    before, after = splits(tmp_path / "a"), splits(tmp_path / "b")
+    assert {"train", "test"} == set(before.values())
+    assert {k: after[k] for k in before} == before
 
 
 def test_a_killed_build_resumes(tmp_path):

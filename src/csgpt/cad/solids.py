@@ -12,6 +12,7 @@ import functools
 import math
 from collections.abc import Iterable, Sequence
 
+from csgpt.csg.aligned import plane_bounds
 from csgpt.csg.cells import Cell, Part
 from csgpt.csg.surfaces import AxisCylinder, AxisPlane, Plane, other_axes
 from csgpt.errors import GeometryError, UnsupportedSurfaceError
@@ -171,17 +172,10 @@ def plane_box(cell: Cell, world: World) -> World:
     Raises:
         UnsupportedSurfaceError: the cell has a general plane or cylinder.
     """
-    lo = [iv[0] for iv in world]
-    hi = [iv[1] for iv in world]
     for h in cell.halfspaces:
-        s = h.surface
-        if isinstance(s, AxisPlane):
-            if h.sense > 0:
-                lo[s.axis] = max(lo[s.axis], s.offset)
-            else:
-                hi[s.axis] = min(hi[s.axis], s.offset)
-        elif not isinstance(s, (AxisCylinder, Plane)):
-            raise UnsupportedSurfaceError(s)
+        if not isinstance(h.surface, (AxisPlane, AxisCylinder, Plane)):
+            raise UnsupportedSurfaceError(h.surface)
+    lo, hi = zip(*((max(a, w0), min(b, w1)) for (a, b), (w0, w1) in zip(plane_bounds(cell), world)))
     return (lo[0], hi[0]), (lo[1], hi[1]), (lo[2], hi[2])
 
 

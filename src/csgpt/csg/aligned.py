@@ -9,7 +9,7 @@ from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import AxisCylinder, AxisPlane, other_axes
 from csgpt.errors import UnsupportedSurfaceError
 
-__all__ = ["AlignedCell", "Box", "Circle", "align"]
+__all__ = ["AlignedCell", "Box", "Circle", "align", "axis_box", "plane_bounds"]
 
 Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
 """Closed intervals on x, y and z; bounds may be infinite, and lo > hi means empty."""
@@ -72,16 +72,10 @@ class AlignedCell:
         return self.inside + self.outside
 
 
-def align(cell: Cell) -> AlignedCell:
-    """Read a cell of axis-aligned surfaces.
-
-    Raises:
-        UnsupportedSurfaceError: a surface is a general plane or cylinder.
-    """
+def plane_bounds(cell: Cell) -> Box:
+    """The intersection of the cell's axis-plane half-spaces, as a box (other surfaces are ignored)."""
     lo = [-math.inf] * 3
     hi = [math.inf] * 3
-    inside: dict[Circle, None] = {}
-    outside: dict[Circle, None] = {}
     for h in cell.halfspaces:
         s = h.surface
         if isinstance(s, AxisPlane):
@@ -89,10 +83,26 @@ def align(cell: Cell) -> AlignedCell:
                 lo[s.axis] = max(lo[s.axis], s.offset)
             else:
                 hi[s.axis] = min(hi[s.axis], s.offset)
-        elif isinstance(s, AxisCylinder):
-            circle = Circle(s.axis, *s.center, s.r)
-            (inside if h.sense < 0 else outside)[circle] = None
-        else:
-            raise UnsupportedSurfaceError(s)
-    planes: Box = ((lo[0], hi[0]), (lo[1], hi[1]), (lo[2], hi[2]))
-    return AlignedCell(planes, tuple(inside), tuple(outside))
+    return (lo[0], hi[0]), (lo[1], hi[1]), (lo[2], hi[2])
+
+
+def _circles(cell: Cell, sense: int) -> tuple[Circle, ...]:
+    found = (h.surface for h in cell.halfspaces if h.sense == sense and isinstance(h.surface, AxisCylinder))
+    return tuple(dict.fromkeys(Circle(s.axis, *s.center, s.r) for s in found))
+
+
+def axis_box(cell: Cell) -> Box:
+    """The box of the cell's axis planes and inside cylinders; general surfaces only cut it further."""
+    return AlignedCell(plane_bounds(cell), _circles(cell, -1), ()).box
+
+
+def align(cell: Cell) -> AlignedCell:
+    """Read a cell of axis-aligned surfaces.
+
+    Raises:
+        UnsupportedSurfaceError: a surface is a general plane or cylinder.
+    """
+    for h in cell.halfspaces:
+        if not isinstance(h.surface, (AxisPlane, AxisCylinder)):
+            raise UnsupportedSurfaceError(h.surface)
+    return AlignedCell(plane_bounds(cell), _circles(cell, -1), _circles(cell, 1))

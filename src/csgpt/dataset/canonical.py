@@ -12,8 +12,9 @@ import math
 from collections.abc import Sequence
 from dataclasses import replace
 
+from csgpt.csg.aligned import axis_box
 from csgpt.csg.cells import Cell, Halfspace
-from csgpt.csg.surfaces import AxisCylinder, AxisPlane, other_axes, parameters
+from csgpt.csg.surfaces import parameters
 from csgpt.csg.transform import AXIS_SYMMETRIES, map_cells
 from csgpt.script.writer import DECIMALS
 
@@ -26,23 +27,11 @@ def bounding_box(cells: Sequence[Cell]) -> tuple[list[float], list[float]]:
     """The box around the part, from its axis-aligned surfaces (general planes only cut it further)."""
     lo, hi = [math.inf] * 3, [-math.inf] * 3
     for cell in cells:
-        c_lo, c_hi = [-math.inf] * 3, [math.inf] * 3
-        for h in cell.halfspaces:
-            s = h.surface
-            if isinstance(s, AxisPlane):
-                if h.sense > 0:
-                    c_lo[s.axis] = max(c_lo[s.axis], s.offset)
-                else:
-                    c_hi[s.axis] = min(c_hi[s.axis], s.offset)
-            elif isinstance(s, AxisCylinder) and h.sense < 0:
-                for axis, centre in zip(other_axes(s.axis), s.center):
-                    c_lo[axis] = max(c_lo[axis], centre - s.r)
-                    c_hi[axis] = min(c_hi[axis], centre + s.r)
-        for axis in range(3):
-            if math.isfinite(c_lo[axis]):
-                lo[axis] = min(lo[axis], c_lo[axis])
-            if math.isfinite(c_hi[axis]):
-                hi[axis] = max(hi[axis], c_hi[axis])
+        for axis, (a, b) in enumerate(axis_box(cell)):
+            if math.isfinite(a):
+                lo[axis] = min(lo[axis], a)
+            if math.isfinite(b):
+                hi[axis] = max(hi[axis], b)
     return [x if math.isfinite(x) else 0.0 for x in lo], [x if math.isfinite(x) else 0.0 for x in hi]
 
 
