@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q torch==2.13.0  # the CPU wheel; an unpinned torch pulls a CUDA build
-	$(BIN)/pip install -q -e '.[dev,cad,convert,dataset,synth,ray,train]'
+	$(BIN)/pip install -q -e '.[dev,cad,convert,dataset,synth,ray,train,complete,serve]'
 	touch $@
 
 # FreeCAD (for GEOUNED) comes from Debian and imports from Python 3.11; the venv sees it through a .pth file.

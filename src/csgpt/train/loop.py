@@ -26,7 +26,7 @@ from csgpt.train.data import collate, data_identity, epoch_batches, read_split
 from csgpt.train.model import build_model, build_tokenizer, count_parameters
 from csgpt.train.model_card import MODEL_CARD, write_model_card
 from csgpt.train.presets import RESUMABLE_FIELDS, TrainConfig
-from csgpt.train.prompts import IGNORE_INDEX, PROMPT_FORMAT, Example, encode_examples
+from csgpt.train.prompts import IGNORE_INDEX, PROMPT_FORMAT, Example, encode_examples, format_fingerprint
 
 __all__ = ["TrainResult", "evaluate", "train"]
 
@@ -385,6 +385,7 @@ def _save_model(
     _write_curve(out)
     prompt = {
         "format": PROMPT_FORMAT,
+        "fingerprint": format_fingerprint(),
         "with_text": config.with_text,
         "bos_token": tokenizer.bos_token,
         "end": "eos",

@@ -30,6 +30,7 @@ __all__ = [
     "encode_example",
     "encode_examples",
     "encode_prompt",
+    "format_fingerprint",
     "prompt_text",
     "target_text",
 ]
@@ -138,3 +139,21 @@ def encode_example(tokenizer: Any, row: Mapping[str, Any], with_text: bool, max_
         CsgptError: the tokenizer has no eos token, or the text has a line break.
     """
     return encode_examples(tokenizer, [row], with_text, max_length)[0]
+
+
+def format_fingerprint() -> str:
+    """A short hash of how a fixed example pair is written and prompted today.
+
+    A model records it in ``csgpt.json``; when the script writer or the prompt changes, the hash
+    changes and a test fails until the shipped models are retrained.
+    """
+    import hashlib
+
+    from csgpt.examples import EXAMPLES
+    from csgpt.script.writer import write_pair
+
+    cells = EXAMPLES["manifold"]().cells
+    text = "a boss on top"
+    source, output = write_pair(cells[:2], cells[2:], text)
+    sample = prompt_text(source, text) + "\x00" + prompt_text(source) + "\x00" + target_text(output)
+    return f"{PROMPT_FORMAT}-" + hashlib.sha256(sample.encode()).hexdigest()[:16]

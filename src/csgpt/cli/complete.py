@@ -1,0 +1,63 @@
+"""``csgpt complete INPUT [--reuse S2,S6] [--text "..."] [--model DIR] -o out/``: a checked completion."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+__all__ = ["add_parser"]
+
+
+def add_parser(sub: Any) -> None:
+    p = sub.add_parser(
+        "complete",
+        help="complete a partial part at chosen surfaces (grammar-constrained, geometry-checked)",
+        description="Writes OUT/input.py, completion.py, part.py (input + completion), part.png, part.step "
+        "and report.json (every candidate and its checks). Exit status 1 when no candidate passes.",
+    )
+    p.add_argument("input", help="a script (.py, for example examples/boss_plate.py) or a STEP file (converted first)")
+    p.add_argument("-o", "--output", required=True, help="folder for the result")
+    p.add_argument("--reuse", help="surfaces to build on, comma-separated (default: the script's reuse line)")
+    p.add_argument("--text", help="what the completion should be, e.g. 'cylindrical boss on top'")
+    p.add_argument("--model", help="a `csgpt train` output folder (default: the shipped model, text or no-text)")
+    p.add_argument("--num-candidates", type=int, default=8, help="candidates sampled in one batch")
+    p.add_argument("--temperature", type=float, default=0.8, help="sampling temperature (0: one greedy candidate)")
+    p.add_argument("--max-new-tokens", type=int, default=768, help="most tokens per candidate")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sampling")
+    p.add_argument("--no-render", action="store_true", help="skip part.png")
+    p.add_argument("--no-step", action="store_true", help="skip part.step")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from csgpt.complete import complete, write_outputs
+
+    reuse = None if args.reuse is None else [n.strip() for n in args.reuse.split(",") if n.strip()]
+    result = complete(
+        args.input,
+        reuse,
+        args.text,
+        args.model,
+        num_candidates=args.num_candidates,
+        temperature=args.temperature,
+        max_new_tokens=args.max_new_tokens,
+        seed=args.seed,
+        progress=lambda line: print(f"... {line}", file=sys.stderr),
+    )
+    print(
+        f"sampled {len(result.candidates)} candidates in {result.seconds:.2f} s; "
+        f"{result.rejected} rejected by the checks"
+    )
+    for i, c in enumerate(result.candidates):
+        mark = "*" if c is result.best else " "
+        verdict = "passed" if c.passed else "; ".join(c.problems)
+        print(f" {mark} candidate {i + 1}: log-prob {c.log_prob:9.2f}, {c.tokens:4d} tokens: {verdict}")
+    if result.best is None:
+        print(f"csgpt complete: {result.why_none()}; nothing written", file=sys.stderr)
+        return 1
+    checks = ", ".join(k for k, ok in result.checks.items() if ok)
+    written = write_outputs(result, args.output, render=not args.no_render, step=not args.no_step)
+    print(f"best: {len(result.cells)} cells, checks passed: {checks}")
+    print("wrote " + ", ".join(str(p) for p in written.values()))
+    return 0

@@ -1,0 +1,31 @@
+"""Completion: a partial part, the surfaces to build on and a text, to a checked completion.
+
+``complete(source, reuse, text, model)`` prompts a trained model exactly as in training
+(:mod:`csgpt.train.prompts`), samples candidates under the script grammar
+(:mod:`csgpt.complete.grammar`), checks each exactly (:mod:`csgpt.complete.verdict`) and returns
+the most likely one that passes.
+"""
+
+from csgpt.complete.complete import Candidate, Completion, complete, read_input
+from csgpt.complete.grammar import GrammarLimits, completion_grammar
+from csgpt.complete.model import DEFAULT_MODELS, LoadedModel, default_model_dir, load_model
+from csgpt.complete.outputs import completion_report, write_outputs
+from csgpt.complete.verdict import CHECKS, Verdict, judge
+
+__all__ = [
+    "CHECKS",
+    "DEFAULT_MODELS",
+    "Candidate",
+    "Completion",
+    "GrammarLimits",
+    "LoadedModel",
+    "Verdict",
+    "complete",
+    "completion_grammar",
+    "completion_report",
+    "default_model_dir",
+    "judge",
+    "load_model",
+    "read_input",
+    "write_outputs",
+]

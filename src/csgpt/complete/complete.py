@@ -1,0 +1,285 @@
+"""Completing a partial part: prompt, sample k candidates under the grammar, check, pick the most likely that passes.
+
+The input is a script (text, file or :class:`~csgpt.script.Script`) or a STEP file, which is
+converted first (GEOUNED, verified) and moved to the origin as the training data were. The input
+is written again in the script format before it becomes the prompt, so the prompt is exactly what
+a model saw in training, whatever numbering the user's script had; the completion refers to the
+surfaces by the names of :attr:`Completion.input_script`.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from csgpt.complete.grammar import GrammarLimits
+from csgpt.complete.model import LoadedModel, load_model
+from csgpt.complete.sampling import sample_completions
+from csgpt.complete.verdict import Verdict, judge
+from csgpt.csg.cells import Cell
+from csgpt.csg.surfaces import Surface
+from csgpt.errors import CsgptError
+from csgpt.script import Script, read_script, read_script_file
+from csgpt.script.writer import write_script
+
+__all__ = ["STEP_SUFFIXES", "Candidate", "Completion", "complete", "read_input"]
+
+STEP_SUFFIXES = (".step", ".stp")
+DEFAULT_LIMITS = GrammarLimits()
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One sampled completion and what the checks said of it.
+
+    Attributes:
+        text: the completion as the model wrote it (without the end marker).
+        log_prob: the model's log-probability of it (sum over its tokens).
+        tokens: its length in tokens.
+        verdict: the checks' findings.
+    """
+
+    text: str
+    log_prob: float
+    tokens: int
+    verdict: Verdict
+
+    @property
+    def passed(self) -> bool:
+        return self.verdict.passed
+
+    @property
+    def script(self) -> Script | None:
+        return self.verdict.script
+
+    @property
+    def problems(self) -> tuple[str, ...]:
+        return self.verdict.problems
+
+
+@dataclass(frozen=True)
+class Completion:
+    """The result of :func:`complete`.
+
+    Attributes:
+        input: the input part as prompted (named as in ``input_script``).
+        input_script: the input script the prompt was made of, with its reuse line.
+        reuse: the surfaces the completion had to use.
+        text: the text of the prompt, if any.
+        candidates: every candidate, in sampling order.
+        best: the most likely candidate that passed every check, or None.
+        seconds: wall time of model loading excluded, sampling and checks included.
+        settings: the decoding settings and the model folder.
+    """
+
+    input: Script
+    input_script: str
+    reuse: tuple[Surface, ...]
+    text: str | None
+    candidates: tuple[Candidate, ...]
+    best: Candidate | None
+    seconds: float
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def reuse_names(self) -> tuple[str, ...]:
+        names = {s: n for n, s in self.input.names.items()}
+        return tuple(names[s] for s in self.reuse)
+
+    @property
+    def rejected(self) -> int:
+        """How many candidates the checks rejected."""
+        return sum(not c.passed for c in self.candidates)
+
+    @property
+    def most_likely(self) -> Candidate | None:
+        """The best candidate if one passed, else the most likely one that parsed, else the most likely."""
+        if self.best is not None:
+            return self.best
+        parsed = [c for c in self.candidates if c.script is not None]
+        pool = parsed or list(self.candidates)
+        return max(pool, key=lambda c: c.log_prob) if pool else None
+
+    @property
+    def cells(self) -> tuple[Cell, ...]:
+        """The best completion's cells."""
+        return self._best().verdict.script.cells  # type: ignore[union-attr]
+
+    @property
+    def checks(self) -> dict[str, bool]:
+        """What was checked of the best candidate (empty when none passed)."""
+        return dict(self.best.verdict.checks) if self.best else {}
+
+    def _best(self) -> Candidate:
+        if self.best is None:
+            raise CsgptError(self.why_none())
+        return self.best
+
+    def completion_script(self) -> str:
+        """The best completion's text, ending with a newline."""
+        return self._best().text.rstrip("\n") + "\n"
+
+    def full_script(self) -> str:
+        """The input followed by the best completion: one script that OpenMC runs."""
+        return self.input_script.rstrip("\n") + "\n" + self.completion_script()
+
+    def why_none(self) -> str:
+        """Why no candidate passed: each distinct problem with how many candidates had it."""
+        if self.best is not None:
+            return ""
+        counts: dict[str, int] = {}
+        for c in self.candidates:
+            for p in c.problems:
+                kind = p.split(":")[0] if p.startswith("it does not parse") else p
+                counts[kind] = counts.get(kind, 0) + 1
+        ranked = sorted(counts.items(), key=lambda x: -x[1])
+        listed = "; ".join(f"{p} ({k} of {len(self.candidates)})" for p, k in ranked)
+        return f"none of the {len(self.candidates)} candidates passed the checks: {listed}"
+
+
+def _converted(path: Path) -> Script:
+    from csgpt.convert.convert import ConvertOptions, convert_one
+    from csgpt.dataset.canonical import at_origin
+
+    with tempfile.TemporaryDirectory(prefix="csgpt-convert-") as tmp:
+        record = convert_one(path, tmp, ConvertOptions(min_cells=1, max_cells=100))
+        if record.status != "converted" or not record.output:
+            raise CsgptError(f"{path}: the STEP file did not convert ({record.reason}: {record.detail})")
+        cells = read_script_file(record.output).cells
+    return read_script(write_script(at_origin(cells)), str(path))
+
+
+def read_input(source: Script | str | Path) -> Script:
+    """The input part of a completion.
+
+    Args:
+        source: a read script; script text (any string with a line break or ``openmc``); or the
+            path of a script or of a STEP file (``.step``/``.stp``, converted and moved to the origin).
+
+    Raises:
+        CsgptError: the file is missing, the script does not parse, or the STEP does not convert.
+    """
+    if isinstance(source, Script):
+        return source
+    if isinstance(source, str) and ("\n" in source or "openmc" in source):
+        return read_script(source)
+    path = Path(source)
+    if not path.is_file():
+        raise CsgptError(f"{path}: no such file; give a script (.py) or a STEP file (.step, .stp)")
+    if path.suffix.lower() in STEP_SUFFIXES:
+        return _converted(path)
+    return read_script_file(path)
+
+
+def _reuse(script: Script, names: Sequence[str] | None) -> tuple[Surface, ...]:
+    if names is None:
+        if not script.reuse:
+            raise CsgptError(
+                "the input has no reuse line: name the surfaces to build on with --reuse S2,S6 "
+                f"(its surfaces are {_span(script)})"
+            )
+        return script.reuse
+    if not names:
+        raise CsgptError("give at least one reuse surface: a completion builds on the surfaces it reuses")
+    missing = [n for n in names if n not in script.names]
+    if missing:
+        raise CsgptError(
+            f"reuse surfaces {', '.join(missing)} are not defined by the input (it defines {_span(script)})"
+        )
+    return tuple(dict.fromkeys(script.names[n] for n in names))
+
+
+def _span(script: Script) -> str:
+    return f"S1..S{len(script.names)}" if script.names else "none"
+
+
+def _prompted(script: Script, reuse: tuple[Surface, ...]) -> tuple[Script, str]:
+    used = {s for c in script.cells for s in c.surfaces}
+    idle = [n for n, s in script.names.items() if s in reuse and s not in used]
+    if idle:
+        raise CsgptError(f"reuse surfaces {', '.join(idle)} are defined but no cell of the input uses them")
+    text = write_script(script.cells, reuse)
+    return read_script(text), text
+
+
+def complete(
+    source: Script | str | Path,
+    reuse: Sequence[str] | None = None,
+    text: str | None = None,
+    model: LoadedModel | str | Path | None = None,
+    *,
+    num_candidates: int = 8,
+    temperature: float = 0.8,
+    max_new_tokens: int = 768,
+    seed: int = 0,
+    constrained: bool = True,
+    limits: GrammarLimits = DEFAULT_LIMITS,
+    progress: Callable[[str], None] | None = None,
+) -> Completion:
+    """Complete a partial part at the surfaces ``reuse``, optionally steered by ``text``.
+
+    Args:
+        source: the input (see :func:`read_input`).
+        reuse: names of the input's surfaces the completion must use; None: the input's reuse line.
+        text: what the completion should be ("boss on top"); None or blank for none.
+        model: a loaded model, a model folder, or None for the default model (the text one when
+            a text is given).
+        num_candidates: candidates sampled in one batch.
+        temperature: sampling temperature; 0 samples one greedy candidate.
+        max_new_tokens: the most tokens per candidate.
+        seed: seed of the sampling: the same seed, input and model give the same candidates.
+        constrained: decode under the script grammar (False only to measure what it buys).
+        limits: the grammar's bounds on one completion.
+        progress: called with a short line at each stage.
+
+    Raises:
+        CsgptError: bad input (unreadable script, undefined reuse surface, STEP that does not
+            convert), a missing or incompatible model, or a prompt too long for the model.
+    """
+    from csgpt.train.prompts import encode_prompt
+
+    say = progress or (lambda _: None)
+    text = (text or "").strip() or None
+    say("reading the input")
+    script = read_input(source)
+    surfaces = _reuse(script, reuse)
+    prompted, input_script = _prompted(script, surfaces)
+    surfaces = tuple(s for s in prompted.reuse)
+    say("loading the model")
+    loaded = model if isinstance(model, LoadedModel) else load_model(model, with_text=text is not None)
+    if text is not None and not loaded.with_text:
+        raise CsgptError(
+            f"the model {loaded.folder} was trained without texts: leave out the text, or use a text model"
+        )
+    start = time.perf_counter()
+    prompt_ids = encode_prompt(loaded.tokenizer, input_script, text)
+    grammar = loaded.grammar(len(prompted.names), len(prompted.cells), limits) if constrained else None
+    say(f"sampling {num_candidates} candidates")
+    samples = sample_completions(
+        loaded,
+        prompt_ids,
+        num=num_candidates,
+        temperature=temperature,
+        max_new_tokens=max_new_tokens,
+        seed=seed,
+        grammar=grammar,
+    )
+    say("checking the candidates")
+    candidates = tuple(
+        Candidate(s.text, s.log_prob, s.tokens, judge(s.text, prompted, surfaces, s.finished)) for s in samples
+    )
+    passed = [c for c in candidates if c.passed]
+    best = max(passed, key=lambda c: c.log_prob) if passed else None
+    settings = {
+        "model": str(loaded.folder),
+        "num_candidates": num_candidates,
+        "temperature": temperature,
+        "max_new_tokens": max_new_tokens,
+        "seed": seed,
+        "constrained": constrained,
+    }
+    return Completion(prompted, input_script, surfaces, text, candidates, best, time.perf_counter() - start, settings)

@@ -1,0 +1,53 @@
+from csgpt.complete import CHECKS, judge
+from csgpt.examples import EXAMPLES
+from csgpt.script import read_script
+from csgpt.script.writer import write_pair
+
+
+def boss_plate():
+    """The boss plate cut after its plate: input C1, and the true completion."""
+    cells = EXAMPLES["boss_plate"]().cells
+    source, output = write_pair(cells[:1], cells[1:])
+    return read_script(source), output
+
+
+def test_the_true_completion_passes_every_check():
+    source, output = boss_plate()
+    verdict = judge(output, source, source.reuse)
+    assert verdict.passed and verdict.problems == ()
+    assert verdict.checks == dict.fromkeys(CHECKS, True)
+    assert len(verdict.script.cells) == len(EXAMPLES["boss_plate"]().cells) - 1
+
+
+def test_each_failure_is_named():
+    source, output = boss_plate()
+    n = len(source.names)
+    cases = {
+        "overlap_free": f"C2 = openmc.Cell(region={source_region(source)})\n",
+        "connected": (
+            f"S{n + 1} = openmc.ZPlane(z0=500.0)\nS{n + 2} = openmc.ZPlane(z0=510.0)\n"
+            f"C2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S{n + 1} & -S{n + 2})\n"
+        ),
+        "cells_valid": f"S{n + 1} = openmc.ZPlane(z0=500.0)\nC2 = openmc.Cell(region=+S{n + 1})\n",
+    }
+    for check, text in cases.items():
+        verdict = judge(text, source, ())
+        assert not verdict.passed and verdict.checks[check] is False, (check, verdict)
+        assert verdict.problems
+    unused = judge(output, source, (*source.reuse, source.names["S5"]))
+    assert unused.checks["reuse_used"] is False and "S5" in unused.problems[0]
+
+
+def source_region(source):
+    names = {s: n for n, s in source.names.items()}
+    return " & ".join(f"{'+' if h.sense > 0 else '-'}{names[h.surface]}" for h in source.cells[0].halfspaces)
+
+
+def test_malformed_and_unfinished_text_fail_to_parse():
+    source, output = boss_plate()
+    for text in ("import os\n", "C2 = openmc.Cell(region=+S99)\n", "S1 = openmc.XPlane(x0=1.0)\n", ""):
+        verdict = judge(text, source, ())
+        assert verdict.checks == {"parses": False} and verdict.script is None
+        assert verdict.problems[0].startswith("it does not parse")
+    unfinished = judge(output, source, (), finished=False)
+    assert not unfinished.passed and "token limit" in unfinished.problems[0]
