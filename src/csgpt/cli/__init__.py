@@ -7,12 +7,24 @@ import sys
 from collections.abc import Sequence
 
 from csgpt import __version__
-from csgpt.cli import annotate, check, complete, convert, dataset, example, export, render, synth, train
+from csgpt.cli import (
+    annotate,
+    check,
+    complete,
+    convert,
+    dataset,
+    evaluate,
+    example,
+    export,
+    render,
+    synth,
+    train,
+)
 from csgpt.errors import CsgptError
 
 __all__ = ["main"]
 
-COMMANDS = (synth, convert, dataset, annotate, train, complete, render, export, check, example)
+COMMANDS = (synth, convert, dataset, annotate, train, complete, evaluate, render, export, check, example)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -74,6 +74,7 @@ class Completion:
         best: the most likely candidate that passed every check, or None.
         seconds: wall time of model loading excluded, sampling and checks included.
         settings: the decoding settings and the model folder.
+        timings: seconds of each stage (``sampling``, ``checks``).
     """
 
     input: Script
@@ -84,6 +85,7 @@ class Completion:
     best: Candidate | None
     seconds: float
     settings: dict[str, Any] = field(default_factory=dict)
+    timings: dict[str, float] = field(default_factory=dict)
 
     @property
     def reuse_names(self) -> tuple[str, ...]:
@@ -259,6 +261,7 @@ def complete(
     prompt_ids = encode_prompt(loaded.tokenizer, input_script, text)
     grammar = loaded.grammar(len(prompted.names), len(prompted.cells), limits) if constrained else None
     say(f"sampling {num_candidates} candidates")
+    sampled = time.perf_counter()
     samples = sample_completions(
         loaded,
         prompt_ids,
@@ -269,6 +272,7 @@ def complete(
         grammar=grammar,
     )
     say("checking the candidates")
+    checked = time.perf_counter()
     candidates = tuple(
         Candidate(s.text, s.log_prob, s.tokens, judge(s.text, prompted, surfaces, s.finished)) for s in samples
     )
@@ -282,4 +286,6 @@ def complete(
         "seed": seed,
         "constrained": constrained,
     }
-    return Completion(prompted, input_script, surfaces, text, candidates, best, time.perf_counter() - start, settings)
+    end = time.perf_counter()
+    timings = {"sampling": checked - sampled, "checks": end - checked}
+    return Completion(prompted, input_script, surfaces, text, candidates, best, end - start, settings, timings)

@@ -1,0 +1,51 @@
+"""``csgpt evaluate --model DIR --data DATA [--split test] -o report/``: the paper's metrics, tables and figures."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+__all__ = ["add_parser"]
+
+
+def add_parser(sub: Any) -> None:
+    from csgpt.evaluate.run import EvaluateOptions
+
+    d = EvaluateOptions()
+    p = sub.add_parser(
+        "evaluate",
+        help="complete every pair of a split and write the paper's tables and figures",
+        description="Writes OUT/report.md, report.json, Figure 5 and 6 (PNG and CSV) and records.jsonl "
+        "(one line per pair; a stopped run given the same command continues).",
+    )
+    p.add_argument("--model", help="the model to evaluate (default: the shipped no-text model)")
+    p.add_argument(
+        "--text-model",
+        help="also evaluate this text model on the same pairs (Table 3); 'default' for the shipped one",
+    )
+    p.add_argument("--data", required=True, help="a dataset folder (csgpt dataset or build output)")
+    p.add_argument("-o", "--output", required=True, help="folder for the report")
+    p.add_argument("--split", default=d.split, help="the split to complete")
+    p.add_argument("--limit", type=int, help="evaluate this many pairs, drawn with --seed (default: all)")
+    p.add_argument("--seed", type=int, default=d.seed, help="seed of the sample and of each completion")
+    p.add_argument("--num-candidates", type=int, default=d.num_candidates, help="candidates per completion")
+    p.add_argument("--temperature", type=float, default=d.temperature, help="sampling temperature")
+    p.add_argument("--max-new-tokens", type=int, default=d.max_new_tokens, help="most tokens per candidate")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from csgpt.evaluate.report import table1
+    from csgpt.evaluate.run import EvaluateOptions, evaluate
+
+    options = EvaluateOptions(
+        args.split, args.limit, args.seed, args.num_candidates, args.temperature, args.max_new_tokens
+    )
+    models: list[tuple[str, str | None]] = [("no_text" if args.text_model else "model", args.model)]
+    if args.text_model:
+        models.append(("text", None if args.text_model == "default" else args.text_model))
+    summary = evaluate(args.data, args.output, models, options, progress=not args.no_progress)
+    print("\n".join(table1(summary)))
+    print(f"wrote {args.output}/report.md")
+    return 0
