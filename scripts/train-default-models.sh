@@ -1,0 +1,26 @@
+#!/bin/bash
+# How the default models under src/csgpt/models/ are made, from nothing but this repository.
+# About 2.5 hours on 2 CPU cores: synth (1 min), convert (10-30 min), annotate (6 min),
+# two tiny-preset trainings (4,000 and 2,500 steps), and an evaluation of each on 300 test pairs.
+#
+#   bash scripts/train-default-models.sh [WORK_DIR]
+set -euo pipefail
+WORK=${1:-corpus}
+BIN=${BIN:-.venv/bin}
+MODELS=src/csgpt/models
+
+"$BIN/csgpt" synth -n 2560 -o "$WORK/steps" --seed 0
+"$BIN/csgpt" build "$WORK/steps" -o "$WORK/data" --variant order --seed 0
+# The text model's data: the same pairs, each with the offline describer's text.
+rm -rf "$WORK/data-text" && mkdir -p "$WORK/data-text"
+cp "$WORK"/data/*.parquet "$WORK/data/dataset.json" "$WORK/data-text/"
+"$BIN/csgpt" annotate "$WORK/data-text" --annotator describe
+
+"$BIN/csgpt" train "$WORK/data" -o "$WORK/model-notext" --preset tiny --no-text --max-steps 4000
+"$BIN/csgpt" train "$WORK/data-text" -o "$WORK/model-text" --preset tiny --text --max-steps 2500
+
+"$BIN/csgpt" evaluate --model "$WORK/model-notext" --text-model "$WORK/model-text" --data "$WORK/data-text" \
+    --limit 300 -o "$WORK/eval"
+
+"$BIN/python" -m csgpt.train.ship "$WORK/model-notext" "$MODELS/no-text" --evaluation "$WORK/eval"
+"$BIN/python" -m csgpt.train.ship "$WORK/model-text" "$MODELS/text" --evaluation "$WORK/eval"

@@ -1,0 +1,133 @@
+"""Shipping a trained model as a default: the files completion needs, its numbers, and a readable card.
+
+Copies weights, configs and tokenizer of a ``csgpt train`` folder (not its checkpoints), adds to
+``csgpt.json`` the Table 1 numbers that ``csgpt evaluate`` measured for it, and writes
+``README.md``: data, configuration, tokens seen, training time and those numbers.
+
+    python -m csgpt.train.ship MODEL_DIR DEST --evaluation EVAL_DIR [--tag no_text]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from csgpt.errors import CsgptError
+from csgpt.train.model_card import MODEL_CARD, read_model_card
+
+__all__ = ["SHIPPED_FILES", "ship_model"]
+
+SHIPPED_FILES = (
+    "model.safetensors",
+    "config.json",
+    "generation_config.json",
+    "tokenizer.json",
+    "tokenizer_config.json",
+    "special_tokens_map.json",
+    "train_log.jsonl",
+    "loss.png",
+)
+
+
+def _evaluation(folder: Path, tag: str) -> dict[str, Any]:
+    from csgpt.evaluate.run import RECORDS
+    from csgpt.evaluate.summary import summarize
+
+    records = [json.loads(line) for line in (folder / RECORDS).read_text().splitlines()]
+    mine = [r for r in records if r["model"] == tag]
+    if not mine:
+        raise CsgptError(f"{folder}: no records of model {tag!r}; tags there: {sorted({r['model'] for r in records})}")
+    run = json.loads((folder / "run.json").read_text())
+    summary = summarize(mine, model=tag)
+    return {"run": run, "table1": summary["table1"], "table3": summary["table3"]["models"][tag]}
+
+
+def _card_text(card: dict[str, Any]) -> str:
+    from csgpt.evaluate.report import table1
+
+    config, training, data = card["config"], card["training"], card.get("data", {})
+    evaluation = card.get("evaluation")
+    lines = [
+        f"# csgpt default model: {'text' if card['prompt']['with_text'] else 'no text'}",
+        "",
+        "A Llama-style causal LM trained from scratch with `csgpt train` on the project's own corpus;",
+        "`csgpt complete` uses it when no `--model` is given"
+        + (" and a `--text` is." if card["prompt"]["with_text"] else " and no `--text` is."),
+        "",
+        "## Data",
+        "",
+        "```json",
+        json.dumps(data, indent=1, sort_keys=True),
+        "```",
+        "",
+        "## Training",
+        "",
+        f"- preset `{config['preset']}`: hidden {config['hidden_size']}, {config['num_layers']} layers, "
+        f"{config['num_heads']} heads, vocabulary {config['vocab_size']}, context {config['context_length']}",
+        f"- {training.get('parameters', 0):,} parameters; {training.get('steps')} steps of batch "
+        f"{config['batch_size']}; "
+        f"{training.get('tokens_seen', 0):,} tokens seen; {training.get('wall_seconds', 0) / 60:.0f} minutes",
+        f"- final eval loss {training.get('eval_loss')}",
+        "- prompt format "
+        f"{card['prompt_format']} (fingerprint `{card['prompt'].get('fingerprint')}`), with text: "
+        f"{card['prompt']['with_text']}",
+        "",
+    ]
+    if evaluation:
+        options = evaluation["run"]["options"]
+        lines += [
+            "## Evaluation (`csgpt evaluate`)",
+            "",
+            f"{evaluation['table1']['pairs']} pairs of the test split (drawn with seed {options['seed']}), "
+            f"{options['num_candidates']} candidates each at temperature {options['temperature']}, under the grammar.",
+            "",
+            *table1({"table1": evaluation["table1"]}),
+            "",
+        ]
+    return "\n".join(lines)
+
+
+def ship_model(model_dir: str | Path, dest: str | Path, evaluation: str | Path | None, tag: str) -> Path:
+    """Copy a model into ``dest`` with its evaluation in ``csgpt.json`` and a ``README.md``.
+
+    Raises:
+        CsgptError: the model folder is incomplete, or the evaluation has no records of ``tag``.
+    """
+    src, out = Path(model_dir), Path(dest)
+    card = read_model_card(src)
+    tmp = out.with_name(out.name + ".tmp")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    for name in SHIPPED_FILES:
+        if (src / name).exists():
+            shutil.copy2(src / name, tmp / name)
+    if not (tmp / "model.safetensors").exists():
+        raise CsgptError(f"{src}: no model.safetensors")
+    if evaluation is not None:
+        card["evaluation"] = _evaluation(Path(evaluation), tag)
+    (tmp / MODEL_CARD).write_text(json.dumps(card, indent=1, sort_keys=True) + "\n")
+    (tmp / "README.md").write_text(_card_text(card))
+    shutil.rmtree(out, ignore_errors=True)
+    tmp.rename(out)
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("model", help="a `csgpt train` output folder")
+    parser.add_argument("dest", help="where to put the shipped model (replaced)")
+    parser.add_argument("--evaluation", help="a `csgpt evaluate` output folder that evaluated this model")
+    parser.add_argument("--tag", help="the model's tag in the evaluation (default: text or no_text, from its card)")
+    args = parser.parse_args(argv)
+    tag = args.tag or ("text" if read_model_card(args.model)["prompt"]["with_text"] else "no_text")
+    out = ship_model(args.model, args.dest, args.evaluation, tag)
+    size = sum(p.stat().st_size for p in out.iterdir())
+    print(f"shipped {args.model} to {out} ({size / 1e6:.1f} MB)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,32 @@
+import json
+
+import pytest
+
+from tests.complete.conftest import model_dir  # noqa: F401  (fixture)
+from tests.train.conftest import data_dir  # noqa: F401  (fixture)
+
+pytest.importorskip("torch")
+pytest.importorskip("xgrammar")
+
+
+def test_a_shipped_model_carries_its_evaluation_and_completes(data_dir, model_dir, tmp_path):  # noqa: F811
+    from csgpt.complete import load_model
+    from csgpt.errors import CsgptError
+    from csgpt.evaluate.run import EvaluateOptions, evaluate
+    from csgpt.train.ship import ship_model
+
+    evaluate(
+        data_dir,
+        tmp_path / "eval",
+        [("no_text", model_dir)],
+        EvaluateOptions(limit=2, num_candidates=1, max_new_tokens=16),
+        progress=False,
+    )
+    shipped = ship_model(model_dir, tmp_path / "shipped", tmp_path / "eval", "no_text")
+    assert not (shipped / "checkpoints").exists()
+    card = json.loads((shipped / "csgpt.json").read_text())
+    assert card["evaluation"]["table1"]["pairs"] == 2
+    assert "## Evaluation" in (shipped / "README.md").read_text()
+    assert load_model(shipped).with_text is False
+    with pytest.raises(CsgptError, match="no records of model 'text'"):
+        ship_model(model_dir, tmp_path / "other", tmp_path / "eval", "text")
