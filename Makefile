@@ -9,7 +9,7 @@ STAMP := $(VENV)/.installed
 FREECAD_LIB := /usr/lib/freecad-python3/lib
 CONVERT_STAMP := $(VENV)/.freecad-linked
 
-.PHONY: demo test lint typecheck openmc-env convert-env bench clean
+.PHONY: demo test lint typecheck openmc-env convert-env bench clean web browser
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c "import ensurepip, venv" 2>/dev/null || (apt-get update -q && apt-get install -y -q python3-venv)
@@ -39,6 +39,24 @@ demo: $(CONVERT_STAMP)
 	$(BIN)/csgpt check demo-out/parts/manifold-*.py
 	$(BIN)/csgpt render demo-out/manifold.py -o demo-out/manifold.png
 
+# The page of `csgpt serve`: three.js and esbuild from the npm registry (pinned in web/package-lock.json),
+# bundled into src/csgpt/serve/static/ (git-ignored); esbuild's own binary comes as a package, so no install scripts run.
+WEB_STAMP := web/node_modules/.installed
+PAGE := src/csgpt/serve/static/index.html
+
+$(WEB_STAMP): web/package.json web/package-lock.json
+	cd web && npm ci --ignore-scripts --no-audit --no-fund
+	touch $@
+
+$(PAGE): $(WEB_STAMP) web/build.mjs web/index.html $(wildcard web/src/*)
+	cd web && npm run --silent build
+
+web: $(PAGE)
+
+# The browser tests drive Debian's Chromium (Playwright's own download does not work here).
+browser:
+	@test -x /usr/bin/chromium || (apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium)
+
 lint: $(STAMP)
 	$(BIN)/ruff check src tests bench
 	$(BIN)/ruff format --check src tests bench
@@ -46,7 +64,7 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
-test: $(STAMP) $(CONVERT_STAMP) openmc-env lint typecheck
+test: $(STAMP) $(CONVERT_STAMP) openmc-env lint typecheck web browser
 	$(BIN)/python -m pytest -q
 
 bench: $(CONVERT_STAMP)
@@ -56,3 +74,11 @@ bench: $(CONVERT_STAMP)
 
 clean:
 	rm -rf $(VENV) .venv-openmc demo-out .pytest_cache .mypy_cache .ruff_cache
+
+# The paper's Table 1 ablation: four tiny models (none, cut, order, cut & order) on one test split.
+# PARTS is a `csgpt convert` folder, e.g. from `csgpt synth -n 4000 -o steps && csgpt build steps -o data`.
+PARTS ?= data/parts
+ABLATION_STEPS ?= 800
+ABLATION_PAIRS ?= 200
+ablation: $(STAMP)
+	$(BIN)/python -m csgpt.evaluate.ablation $(PARTS) -o ablation --steps $(ABLATION_STEPS) --limit $(ABLATION_PAIRS)

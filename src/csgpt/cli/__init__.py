@@ -17,6 +17,7 @@ from csgpt.cli import (
     example,
     export,
     render,
+    serve,
     synth,
     train,
 )
@@ -24,7 +25,7 @@ from csgpt.errors import CsgptError
 
 __all__ = ["main"]
 
-COMMANDS = (synth, convert, dataset, annotate, train, complete, evaluate, render, export, check, example)
+COMMANDS = (synth, convert, dataset, annotate, train, complete, evaluate, serve, render, export, check, example)
 
 
 def build_parser() -> argparse.ArgumentParser:

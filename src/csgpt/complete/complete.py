@@ -9,7 +9,6 @@ surfaces by the names of :attr:`Completion.input_script`.
 
 from __future__ import annotations
 
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -144,15 +143,10 @@ class Completion:
 
 
 def _converted(path: Path) -> Script:
-    from csgpt.convert.convert import ConvertOptions, convert_one
+    from csgpt.convert.isolated import convert_isolated
     from csgpt.dataset.canonical import at_origin
 
-    with tempfile.TemporaryDirectory(prefix="csgpt-convert-") as tmp:
-        record = convert_one(path, tmp, ConvertOptions(min_cells=1, max_cells=100))
-        if record.status != "converted" or not record.output:
-            raise CsgptError(f"{path}: the STEP file did not convert ({record.reason}: {record.detail})")
-        cells = read_script_file(record.output).cells
-    return read_script(write_script(at_origin(cells)), str(path))
+    return read_script(write_script(at_origin(convert_isolated(path))), str(path))
 
 
 def read_input(source: Script | str | Path) -> Script:

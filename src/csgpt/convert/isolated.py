@@ -1,0 +1,56 @@
+"""Converting one STEP file in a worker process, for callers that must survive FreeCAD crashing.
+
+``csgpt complete`` and ``csgpt serve`` convert a single file on request; they go through the
+same worker pool as ``csgpt convert`` (:func:`csgpt.convert.runner.convert_all`), so a crash or
+hang in FreeCAD costs that file only, within the options' time limit.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from importlib.util import find_spec
+from pathlib import Path
+
+from csgpt.convert.convert import ConvertOptions
+from csgpt.csg.cells import Cell
+from csgpt.errors import CsgptError
+from csgpt.script.reader import Limits
+
+__all__ = ["SINGLE_FILE", "convert_isolated"]
+
+SINGLE_FILE = ConvertOptions(min_cells=1, max_cells=Limits().max_cells, time_limit=180.0)
+"""Options for a single file on request: any number of cells the reader accepts, three minutes at most."""
+
+
+def convert_isolated(
+    path: str | Path, name: str | None = None, options: ConvertOptions = SINGLE_FILE
+) -> tuple[Cell, ...]:
+    """The verified cells of one STEP file (in mm, where the file put them), converted in a worker process.
+
+    Args:
+        path: the STEP file.
+        name: what error messages call the file (default: its path).
+        options: the conversion options.
+
+    Raises:
+        CsgptError: FreeCAD or GEOUNED is missing, or the file was rejected (with the converter's reason).
+    """
+    from csgpt.convert.runner import convert_all, read_manifest
+    from csgpt.script import read_script_file
+
+    shown = name or str(path)
+    missing = [m for m in ("FreeCAD", "geouned") if find_spec(m) is None]  # looked up, not imported, here
+    if missing:
+        raise CsgptError(
+            f"converting a STEP file needs FreeCAD and GEOUNED ({', '.join(missing)} missing): run `make convert-env`"
+        )
+    with tempfile.TemporaryDirectory(prefix="csgpt-convert-") as tmp:
+        convert_all([path], tmp, options, workers=1, progress=False)
+        records = read_manifest(tmp)
+        if not records:
+            raise CsgptError(f"{shown}: the converter left no record")
+        record = records[-1]
+        if record["status"] != "converted":
+            detail = f": {record['detail']}".replace(str(path), shown) if record.get("detail") else ""
+            raise CsgptError(f"{shown}: the STEP file did not convert ({record['reason']}{detail})")
+        return read_script_file(record["output"]).cells

@@ -1,0 +1,187 @@
+"""The server's one door to :mod:`csgpt.complete`: the model, loaded once, and what a completion returns.
+
+Everything the server needs from a completion goes through :class:`Completer` and comes back as
+a :class:`CompletionOutcome`, so a change in the completion API is met here and nowhere else.
+The completion's cells are read back from its text with the safe reader, against the input as
+the completion saw it, so their surface names continue the input's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from csgpt.errors import CsgptError
+from csgpt.script import Script, read_completion, read_script
+from csgpt.serve.jobs import Report
+
+__all__ = ["CompletionOutcome", "CompletionSettings", "Completer"]
+
+
+@dataclass(frozen=True)
+class CompletionSettings:
+    """How a completion samples (the defaults are :func:`csgpt.complete.complete`'s).
+
+    Attributes:
+        num_candidates: candidates sampled; the most likely that passes every check wins.
+        temperature: sampling temperature.
+        max_new_tokens: most tokens per candidate.
+        seed: the random seed, so a request can be repeated.
+    """
+
+    num_candidates: int = 8
+    temperature: float = 0.8
+    max_new_tokens: int = 768
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class CompletionOutcome:
+    """What became of a completion request.
+
+    Attributes:
+        input: the input part, with the surface names the completion used.
+        completion: the best candidate's cells (``names`` holds every name in scope), or ``None``.
+        completion_script: the best candidate's text, or ``None``.
+        full_script: input and completion as one script, or ``None``.
+        checks: what was checked for the best candidate, and whether it passed.
+        candidates: each candidate's log-probability, whether it passed, and its problems.
+        why_none: why no candidate passed, when none did.
+    """
+
+    input: Script
+    completion: Script | None
+    completion_script: str | None
+    full_script: str | None
+    checks: dict[str, bool] = field(default_factory=dict)
+    candidates: tuple[dict[str, Any], ...] = ()
+    why_none: str | None = None
+
+    @property
+    def passed(self) -> bool:
+        return self.completion is not None
+
+
+class Completer:
+    """Completes parts with one model, loaded on first use and kept.
+
+    Args:
+        model: a model from :func:`csgpt.complete.load_model`, the folder of one, or ``None`` for
+            the models that ship with csgpt (one for prompts with a text, one for those without).
+    """
+
+    def __init__(self, model: object | str | Path | None = None) -> None:
+        self._source: str | Path | None = None
+        self._model: object | None = None
+        if model is None or isinstance(model, (str, Path)):
+            self._source = model
+        else:
+            self._model = model
+        self._used = self._model is not None
+
+    @property
+    def loaded(self) -> bool:
+        """Whether the model is in memory (the first completion waits for it otherwise)."""
+        return self._used
+
+    @property
+    def source(self) -> str:
+        """Where the model comes from, in words."""
+        if self._model is not None:
+            return str(getattr(self._model, "folder", "a model loaded by the caller"))
+        return "the shipped models" if self._source is None else str(self._source)
+
+    @property
+    def accepts_text(self) -> bool | None:
+        """Whether a request may carry a text (None: not known until the model is loaded)."""
+        if self._model is not None:
+            return bool(getattr(self._model, "with_text", False))
+        if self._source is None:
+            return bool(_api().default_model_dir(True).is_dir())
+        return None
+
+    def load(self) -> object:
+        """Load the model now (the shipped models: the one without texts, and the text one if it ships).
+
+        Raises:
+            CsgptError: completion is not installed, or the model cannot be loaded.
+        """
+        api = _api()
+        if self._model is not None:
+            return self._model
+        if self._source is not None:
+            self._model = api.load_model(self._source)
+            self._used = True
+            return self._model
+        model = api.load_model(None, with_text=False)
+        if api.default_model_dir(True).is_dir():
+            api.load_model(None, with_text=True)
+        self._used = True
+        return model
+
+    def complete(
+        self,
+        script: Script | str,
+        reuse: Sequence[str],
+        text: str | None,
+        settings: CompletionSettings = CompletionSettings(),
+        report: Report | None = None,
+    ) -> CompletionOutcome:
+        """Complete a part at the surfaces named in ``reuse``, steered by ``text``.
+
+        Raises:
+            CsgptError: the model cannot be loaded, or the request cannot be completed (the
+                message says why); a completion whose candidates all fail is not an error.
+        """
+
+        def say(line: str) -> None:
+            if report is not None:
+                report(line, None)
+
+        result = _api().complete(
+            script,
+            reuse=list(reuse),
+            text=text,
+            model=self._model if self._model is not None else self._source,
+            num_candidates=settings.num_candidates,
+            temperature=settings.temperature,
+            max_new_tokens=settings.max_new_tokens,
+            seed=settings.seed,
+            progress=say,
+        )
+        self._used = True
+        context = read_script(result.input_script, "<input>")
+        candidates = tuple(
+            {
+                "passed": bool(c.passed),
+                "log_prob": float(c.log_prob),
+                "tokens": int(getattr(c, "tokens", 0)),
+                "problems": [str(p) for p in c.problems],
+            }
+            for c in result.candidates
+        )
+        if result.best is None:
+            return CompletionOutcome(context, None, None, None, {}, candidates, result.why_none())
+        completion_text = result.completion_script()
+        completion = read_completion(completion_text, context, "<completion>")
+        return CompletionOutcome(
+            context,
+            completion,
+            completion_text,
+            result.full_script(),
+            {str(k): bool(v) for k, v in result.checks.items()},
+            candidates,
+        )
+
+
+def _api() -> Any:
+    """The completion module, or an error that says what is missing."""
+    try:
+        import csgpt.complete as api
+    except ImportError as e:
+        raise CsgptError(
+            f"completion is not available ({e}): install csgpt with the train and complete extras"
+        ) from None
+    return api

@@ -1,0 +1,255 @@
+"""The server's API through FastAPI's TestClient: opening parts, limits, errors, completions, downloads."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import pytest
+from fastapi.testclient import TestClient
+
+from csgpt.examples import EXAMPLES
+from csgpt.script import read_script, write_script
+from csgpt.serve import ServeOptions, create_app
+from csgpt.serve.parts import UploadLimits
+from tests.serve.conftest import wait_job
+
+HOSTILE = Path(__file__).resolve().parents[2] / "examples" / "hostile"
+
+
+@pytest.fixture
+def client():
+    with TestClient(create_app(model="/nonexistent/model")) as c:
+        yield c
+
+
+def open_part(client, path: str, **kwargs) -> dict:
+    response = client.post(path, **kwargs)
+    assert response.status_code == 202, response.text
+    job = wait_job(client, response.json())
+    assert job["status"] == "done", job["error"]
+    return job["result"]
+
+
+def test_health_and_examples(client):
+    health = client.get("/api/health").json()
+    assert health["ok"] and health["pending"] == {"part": 0, "complete": 0}
+    listed = client.get("/api/examples").json()
+    assert [e["name"] for e in listed] == list(EXAMPLES)
+    assert [e["cells"] for e in listed] == [len(build()) for build in EXAMPLES.values()]
+
+
+def test_an_example_opens_in_canonical_form(client):
+    part = open_part(client, "/api/parts/example", json={"name": "manifold"})
+    assert part["script"] == write_script(EXAMPLES["manifold"]().cells)
+    assert part["cells"] == 3
+    names = list(read_script(part["script"]).names)
+    assert [s["name"] for s in part["mesh"]["surfaces"]] == names
+    assert all(s["shown"] for s in part["mesh"]["surfaces"])
+    assert [c["role"] for c in part["mesh"]["cells"]] == ["input"] * 3
+
+
+def test_the_first_cells_of_an_example(client):
+    part = open_part(client, "/api/parts/example", json={"name": "boss_plate", "cells": 1})
+    assert part["cells"] == 1 and "first 1 of 2" in part["name"]
+
+
+@pytest.mark.parametrize(
+    ("body", "message"),
+    [
+        ({"name": "teapot"}, "no example named 'teapot'"),
+        ({"name": "boss_plate", "cells": 3}, "keep 1..2"),
+        ({"name": "boss_plate", "cells": 0}, "cells"),
+    ],
+)
+def test_bad_example_requests_are_4xx(client, body, message):
+    response = client.post("/api/parts/example", json=body)
+    assert response.status_code == 422
+    assert message in response.json()["error"]
+
+
+@pytest.mark.parametrize("path", sorted(HOSTILE.glob("*.py")), ids=lambda p: p.name)
+def test_a_hostile_script_is_refused_with_the_readers_message_and_never_run(client, path, tmp_path):
+    sentinel = tmp_path / "pwned"
+    text = path.read_text().replace("/tmp/csgpt-pwned", str(sentinel))
+    with pytest.raises(Exception) as refused:
+        read_script(text, path.name)
+    for response in (
+        client.post("/api/parts/script", json={"text": text, "name": path.name}),
+        client.post("/api/parts/upload", files={"file": (path.name, text.encode(), "text/x-python")}),
+    ):
+        assert response.status_code == 422, response.text
+        assert response.json()["error"] == str(refused.value)
+    assert not sentinel.exists()
+
+
+def test_an_unbounded_part_is_refused(client):
+    text = "import openmc\nS1 = openmc.XPlane(x0=0.0)\nC1 = openmc.Cell(region=+S1)\n"
+    response = client.post("/api/parts/script", json={"text": text})
+    assert response.status_code == 422
+    assert "unbounded" in response.json()["error"]
+
+
+def test_an_uploaded_script_keeps_its_reuse_and_text_lines_under_canonical_names(client):
+    cells = EXAMPLES["boss_plate"]().cells
+    text = write_script(cells[:1], reuse=[cells[0].halfspaces[5].surface], text="boss on top")
+    part = open_part(client, "/api/parts/upload", files={"file": ("plate.py", text.encode(), "text/x-python")})
+    assert part["picked"] == ["S6"] and part["text"] == "boss on top"
+    assert part["name"] == "plate.py"
+
+
+def test_an_uploaded_file_name_is_only_a_label(client):
+    text = write_script(EXAMPLES["bracket"]().cells).encode()
+    part = open_part(client, "/api/parts/upload", files={"file": ("../../etc/passwd", text, "text/x-python")})
+    assert "/" not in part["name"] and ".." not in part["name"]
+
+
+def test_upload_limits():
+    options = ServeOptions(limits=UploadLimits(script_bytes=2_000, step_bytes=5_000))
+    with TestClient(create_app(model="/nonexistent", options=options)) as client:
+        big_script = "# " + "x" * 3_000 + "\n" + write_script(EXAMPLES["boss_plate"]().cells)
+        response = client.post("/api/parts/upload", files={"file": ("big.py", big_script.encode(), "text/plain")})
+        assert response.status_code == 413 and "2000 bytes" in response.json()["error"]
+        response = client.post("/api/parts/script", json={"text": big_script})
+        assert response.status_code == 413
+        step = b"ISO-10303-21;\n" + b"x" * 6_000
+        response = client.post("/api/parts/upload", files={"file": ("big.step", step, "application/step")})
+        assert response.status_code == 413 and "STEP" in response.json()["error"]
+        too_big = io.BytesIO(b"ISO-10303-21;\n" + b"x" * 200_000)  # over the whole body's limit
+        response = client.post("/api/parts/upload", files={"file": ("huge.step", too_big, "application/step")})
+        assert response.status_code == 413
+        response = client.post(
+            "/api/parts/script", content=b"{" + b" " * 100_000 + b"}", headers={"content-type": "application/json"}
+        )
+        assert response.status_code == 413
+        chunks = (b"x" * 1_000 for _ in range(100))  # no Content-Length: cut off as it comes
+        response = client.post("/api/parts/script", content=chunks, headers={"content-type": "application/json"})
+        assert response.status_code == 413
+        assert client.get("/api/health").json()["ok"]  # and it keeps serving
+
+
+def test_binary_that_is_neither_step_nor_text_is_refused(client):
+    response = client.post("/api/parts/upload", files={"file": ("x.bin", bytes(range(256)) * 4, "application/x")})
+    assert response.status_code == 415
+
+
+@pytest.mark.parametrize(
+    "path",
+    [
+        "/api/jobs/../../etc/passwd",
+        "/api/jobs/..%2F..%2Fetc%2Fpasswd",
+        "/api/jobs/%2e%2e/%2e%2e/pyproject.toml",
+        "/api/jobs/000000000000000000000000/download/../../../../etc/passwd",
+        "/api/jobs/000000000000000000000000/download/%2e%2e%2fapp.py",
+        "/static/../app.py",
+        "/..%2fapp.py",
+        "/main.js/../../app.py",
+        "/index.html/../../../pyproject.toml",
+    ],
+)
+def test_request_paths_never_reach_the_file_system(client, path):
+    response = client.get(path)
+    assert response.status_code in (404, 405)
+    assert b"import" not in response.content and b"root:" not in response.content
+
+
+def test_unknown_jobs_are_404(client):
+    assert client.get("/api/jobs/000000000000000000000000").status_code == 404
+    assert client.get("/api/jobs/not-a-job").status_code == 404
+    assert client.get("/api/jobs/000000000000000000000000/download/step").status_code == 404
+
+
+def test_the_page_says_how_to_build_it_when_it_is_missing(client, monkeypatch, tmp_path):
+    from csgpt.serve import page
+
+    monkeypatch.setattr(page, "STATIC", tmp_path)
+    response = client.get("/")
+    assert response.status_code == 503 and "make web" in response.text
+    assert client.get("/main.js").status_code == 404
+
+
+def test_the_page_is_served_when_built(client):
+    from csgpt.serve import page
+
+    if not page.built():
+        pytest.skip("the page is not built: run `make web`")
+    response = client.get("/")
+    assert response.status_code == 200 and "main.js" in response.text
+    assert client.get("/main.js").headers["content-type"].startswith("text/javascript")
+
+
+def plate() -> str:
+    return write_script(EXAMPLES["boss_plate"]().cells[:1])
+
+
+@pytest.mark.parametrize(
+    ("body", "status", "message"),
+    [
+        ({"reuse": ["S9"]}, 422, "S9 are not defined"),
+        ({"reuse": []}, 422, "pick at least one surface"),
+        ({"reuse": ["S6"], "num_candidates": 1000}, 422, "num_candidates may be 32 at most"),
+        ({"reuse": ["S6"], "temperature": -1}, 422, "temperature"),
+        ({"reuse": ["S6"], "text": "x" * 1000}, 422, "text"),
+    ],
+)
+def test_bad_completion_requests_are_4xx(client, body, status, message):
+    response = client.post("/api/complete", json={"script": plate(), **body})
+    assert response.status_code == status
+    assert message in response.json()["error"]
+
+
+def test_a_bad_script_in_a_completion_request_gets_the_readers_message(client):
+    response = client.post("/api/complete", json={"script": "import os\n", "reuse": ["S1"]})
+    assert response.status_code == 422
+    assert response.json()["error"] == "<input>:1:1: only 'import openmc' is allowed"
+
+
+def test_a_completion_and_its_downloads(client, known_completion):
+    response = client.post(
+        "/api/complete", json={"script": plate(), "reuse": ["S6"], "text": "  boss\n on top ", "name": "my plate"}
+    )
+    assert response.status_code == 202
+    job = wait_job(client, response.json())
+    assert job["status"] == "done", job["error"]
+    assert known_completion == [(["S6"], "boss on top")]
+    result = job["result"]
+    assert result["passed"] and all(result["checks"].values())
+    assert result["cells"] == {"input": 1, "output": 1}
+    assert [c["role"] for c in result["mesh"]["cells"]] == ["input", "output"]
+    assert result["downloads"] == ["script", "step", "stl"]
+
+    script = client.get(f"/api/jobs/{job['id']}/download/script")
+    assert script.status_code == 200
+    assert 'filename="my_plate-completed.py"' in script.headers["content-disposition"]
+    assert read_script(script.text).cells == EXAMPLES["boss_plate"]().cells
+    step = client.get(f"/api/jobs/{job['id']}/download/step")
+    assert step.status_code == 200 and step.content.startswith(b"ISO-10303-21;")
+    stl = client.get(f"/api/jobs/{job['id']}/download/stl")
+    assert stl.status_code == 200 and int.from_bytes(stl.content[80:84], "little") > 0
+    assert client.get(f"/api/jobs/{job['id']}/download/exe").status_code == 404
+
+
+def test_a_failed_completion_keeps_its_error_and_the_server_keeps_serving(client):
+    response = client.post("/api/complete", json={"script": plate(), "reuse": ["S6"]})
+    job = wait_job(client, response.json())
+    assert job["status"] == "failed"
+    assert "/nonexistent/model" in job["error"]  # the model folder is missing: said so, not a traceback
+    assert client.get(f"/api/jobs/{job['id']}/download/step").status_code == 404
+    assert open_part(client, "/api/parts/example", json={"name": "flange"})["cells"] == 2
+
+
+def test_an_uploaded_step_file_is_converted_and_moved_to_the_origin(client, tmp_path):
+    from csgpt.cad.export import write_step
+    from csgpt.csg.shapes import box
+    from tests.helpers import needs_freecad
+
+    needs_freecad()
+    step = write_step([box((5, 5, 5), (25, 15, 10))], tmp_path / "block.step").read_bytes()
+    part = open_part(client, "/api/parts/upload", files={"file": ("block.step", step, "application/step")})
+    assert part["cells"] == 1 and part["name"] == "block.step"
+    assert read_script(part["script"]).cells[0].canonical() == box((0, 0, 0), (20, 10, 5)).canonical()
+    response = client.post("/api/parts/upload", files={"file": ("bad.step", b"ISO-10303-21;\nHEADER;", "x/y")})
+    job = wait_job(client, response.json())
+    assert job["status"] == "failed"
+    assert job["error"].startswith("bad.step: the STEP file did not convert (unreadable")
+    assert "csgpt-serve-" not in job["error"]  # the server's own folders stay its own

@@ -1,0 +1,121 @@
+"""The page in real headless Chromium: open a bundled part, click two faces, complete, see the result.
+
+The clicks are real mouse clicks on the canvas; the page's test hook only says where on the
+screen a surface shows. Screenshots go to ``tests/serve/artifacts/`` (git-ignored).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from csgpt.serve import create_app
+from tests.serve.conftest import artifact
+
+pytestmark = pytest.mark.browser
+
+PART, KEEP, PICKS = "bracket", 1, ["S6", "S1"]
+"""The bracket's base plate, its top and its end face (both in the first view): its upright stands on them."""
+
+
+def open_example(page, url: str, name: str, keep: int) -> None:
+    page.goto(url + "/")
+    page.wait_for_selector(f"#example option[value={name}]", state="attached")
+    page.select_option("#example", name)
+    page.fill("#keep", str(keep))
+    page.click("#open-example")
+    page.wait_for_function("window.csgpt.ready", timeout=30_000)
+
+
+def click_surface(page, name: str) -> None:
+    """A real click where the surface shows on the canvas."""
+    point = page.evaluate("(name) => window.csgpt.surfaceScreenPoint(name)", name)
+    assert point is not None, f"{name} is not in view; visible: {page.evaluate('window.csgpt.visibleSurfaces()')}"
+    page.mouse.move(point["x"], point["y"])
+    page.mouse.click(point["x"], point["y"])
+
+
+def pick(page, names) -> None:
+    for name in names:
+        click_surface(page, name)
+    assert page.evaluate("window.csgpt.picked()") == list(names)
+    listed = page.locator("#picked li[data-surface]")
+    assert [listed.nth(i).get_attribute("data-surface") for i in range(listed.count())] == list(names)
+
+
+def complete_on_page(page, timeout_ms: int) -> dict:
+    """Press Complete and wait for a result or an error; returns both as the page holds them."""
+    errors = page.evaluate("window.csgpt.errors.length")
+    page.click("#complete")
+    page.wait_for_selector("#progress:not([hidden])", timeout=5_000)
+    page.wait_for_function(
+        "(n) => window.csgpt.result !== null || window.csgpt.errors.length > n", arg=errors, timeout=timeout_ms
+    )
+    return page.evaluate("({result: window.csgpt.result, errors: window.csgpt.errors})")
+
+
+def test_pick_two_faces_and_complete(browser, serve, known_completion):
+    page = browser.page
+    with serve(create_app(model="/nonexistent/model")) as url:
+        open_example(page, url, PART, KEEP)
+        assert page.evaluate("window.csgpt.surfaceScreenPoint('S5')") is None  # the bottom is out of sight
+        pick(page, [*PICKS, "S3"])
+        page.click("#picked li[data-surface=S3] button")  # dropped again
+        assert page.evaluate("window.csgpt.picked()") == PICKS
+        page.fill("#text", "upright with a hole")
+        state = complete_on_page(page, 30_000)
+        assert state["errors"] == []
+        assert state["result"]["passed"] and state["result"]["shown"] == 1
+        assert known_completion == [(PICKS, "upright with a hole")]
+        checks = page.locator("#checks li")
+        assert checks.count() == 5 and page.locator("#checks li.ok").count() == 5
+        with page.expect_download() as download:
+            page.click("#downloads a:has-text('STEP')")
+        assert download.value.suggested_filename.endswith("-completed.step")
+        page.screenshot(path=artifact("page-known-completion.png"))
+        print(f"screenshot: {artifact('page-known-completion.png')}")
+        page.click("#use-result")  # the completed part becomes the next input
+        page.wait_for_function("window.csgpt.part.endsWith('+ completion')")
+        assert "2 cells" in page.inner_text("#part-info") and page.evaluate("window.csgpt.picked()") == []
+    assert browser.errors == []
+
+
+def test_an_error_shows_on_the_page_and_the_server_keeps_serving(browser, serve, tmp_path):
+    page = browser.page
+    hostile = tmp_path / "import_os.py"
+    hostile.write_text('import os\nos.system("true")\n')
+    with serve(create_app(model="/nonexistent/model")) as url:
+        page.goto(url + "/")
+        page.wait_for_selector("#example option", state="attached")
+        page.set_input_files("#upload", str(hostile))
+        page.wait_for_selector("#error:not([hidden])")
+        assert "import_os.py:1:1: only 'import openmc' is allowed" in page.inner_text("#error-text")
+        open_example(page, url, "flange", 2)  # still serving
+        pick(page, ["S3"])
+        state = complete_on_page(page, 30_000)  # the model folder is missing: the job fails, the page says so
+        assert state["result"] is None and "/nonexistent/model" in state["errors"][-1]
+        assert page.is_visible("#error")
+        page.screenshot(path=artifact("page-error.png"))
+    assert browser.errors == []
+
+
+def test_the_real_model_completes_a_part_picked_in_the_browser(browser, serve, real_model):
+    """End to end: the real completion and model, driven through the page."""
+    page = browser.page
+    with serve(create_app(model=real_model)) as url:
+        open_example(page, url, PART, KEEP)
+        pick(page, PICKS)
+        page.click("#sampling summary")
+        page.fill("#max-new-tokens", "384")  # one or two cells take about a hundred tokens
+        state = None
+        for seed in range(3):  # a sampled model may miss once; each try is a fresh seed
+            page.fill("#seed", str(seed))
+            state = complete_on_page(page, 150_000)
+            if state["result"] and state["result"]["passed"]:
+                break
+        page.screenshot(path=artifact("page-real-model.png"))
+        print(f"screenshot: {artifact('page-real-model.png')}")
+        assert state is not None and state["result"] is not None, state
+        assert state["result"]["passed"], page.inner_text("#error-text")
+        assert state["result"]["shown"] == state["result"]["outputCells"] >= 1
+        assert all(state["result"]["checks"].values())
+    assert browser.errors == []

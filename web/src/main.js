@@ -1,0 +1,330 @@
+// The page of `csgpt serve`: open a part, pick the surfaces to build on, complete it, download it.
+
+import "./main.css";
+import { ApiError, request, waitForJob } from "./api.js";
+import { Viewer } from "./viewer.js";
+
+const $ = (id) => document.getElementById(id);
+
+const state = {
+  part: null, // the open part: {name, script, cells, mesh}
+  picked: [], // surface names, in the order they were picked
+  result: null, // the last completion's result
+  resultJob: null, // its job id (for the downloads)
+  busy: false, // a completion is running
+  loading: false, // a part is being opened
+};
+
+const CHECK_NAMES = {
+  parses: "parses as a script",
+  cells_valid: "every new cell is bounded and not empty",
+  overlap_free: "no cell overlaps another",
+  connected: "every new cell touches the part",
+  reuse_used: "uses every picked surface",
+};
+
+const viewer = new Viewer($("canvas"), {
+  onPick: (name) => togglePick(name),
+  onHover: (label, x, y) => showHover(label, x, y),
+});
+
+// Errors: shown on the page until dismissed or the next action.
+
+function showError(error) {
+  const message = error instanceof ApiError ? error.message : `unexpected error: ${error.message || error}`;
+  $("error-text").textContent = message;
+  $("error").hidden = false;
+  window.csgpt.errors.push(message);
+}
+
+function clearError() {
+  $("error").hidden = true;
+  $("error-text").textContent = "";
+}
+
+$("error-close").addEventListener("click", clearError);
+
+// Progress of a job: its stage, its place in the queue, the time it has taken.
+
+function showProgress(job) {
+  $("progress").hidden = false;
+  const fill = $("progress").querySelector(".fill");
+  const known = typeof job.fraction === "number" && job.status === "running";
+  fill.classList.toggle("known", known);
+  fill.style.width = known ? `${Math.round(100 * job.fraction)}%` : "";
+  const waiting = job.status === "queued" && job.position > 0 ? `${job.position} ahead in the queue; ` : "";
+  $("stage").textContent = `${waiting}${job.stage} (${job.seconds.toFixed(0)} s)`;
+}
+
+function hideProgress() {
+  $("progress").hidden = true;
+}
+
+// Opening parts.
+
+async function openPart(submit, { fresh = false } = {}) {
+  if (state.loading) return;
+  clearError();
+  state.loading = true;
+  updateControls();
+  $("part-info").textContent = "opening...";
+  try {
+    const job = await submit();
+    const part = await waitForJob(job, (j) => {
+      $("part-info").textContent = `${j.stage} (${j.seconds.toFixed(0)} s)`;
+    });
+    setPart(fresh ? { ...part, picked: [], text: null } : part);
+  } catch (error) {
+    $("part-info").textContent = state.part ? describePart(state.part) : "";
+    showError(error);
+  } finally {
+    state.loading = false;
+    updateControls();
+  }
+}
+
+function describePart(part) {
+  const shown = part.mesh.surfaces.filter((s) => s.shown).length;
+  return `${part.name}: ${part.cells} cells, ${shown} surfaces to pick from`;
+}
+
+function setPart(part) {
+  state.part = part;
+  state.result = null;
+  state.resultJob = null;
+  $("result").hidden = true;
+  $("empty").hidden = true;
+  viewer.showPart(part.mesh);
+  state.picked = [];
+  for (const name of part.picked || []) if (!state.picked.includes(name)) state.picked.push(name);
+  $("text").value = part.text || "";
+  viewer.setPicked(state.picked);
+  renderPicked();
+  $("part-info").textContent = describePart(part);
+  window.csgpt.part = part.name;
+  window.csgpt.ready = true;
+  updateControls();
+}
+
+$("open-example").addEventListener("click", () => {
+  const name = $("example").value;
+  const keep = $("keep").value ? Number($("keep").value) : null;
+  openPart(() => request("/api/parts/example", { json: { name, cells: keep } }));
+});
+
+$("example").addEventListener("change", () => syncKeep());
+
+$("upload").addEventListener("change", () => {
+  const file = $("upload").files[0];
+  if (!file) return;
+  const form = new FormData();
+  form.append("file", file);
+  form.append("name", file.name);
+  openPart(() => request("/api/parts/upload", { form }));
+  $("upload").value = "";
+});
+
+$("use-result").addEventListener("click", () => {
+  if (!state.result || !state.result.full_script) return;
+  const name = `${state.part.name} + completion`;
+  // The completed part's reuse line names the surfaces of the last request: start afresh.
+  openPart(() => request("/api/parts/script", { json: { text: state.result.full_script, name } }), { fresh: true });
+});
+
+function syncKeep() {
+  const option = $("example").selectedOptions[0];
+  if (!option) return;
+  $("keep").max = option.dataset.cells;
+  $("keep").value = option.dataset.cells;
+}
+
+// Picking surfaces.
+
+function togglePick(name) {
+  if (state.busy) return;
+  const at = state.picked.indexOf(name);
+  if (at >= 0) state.picked.splice(at, 1);
+  else state.picked.push(name);
+  viewer.setPicked(state.picked);
+  renderPicked();
+  updateControls();
+}
+
+function renderPicked() {
+  const list = $("picked");
+  list.replaceChildren();
+  if (state.picked.length === 0) {
+    const li = document.createElement("li");
+    li.className = "none";
+    li.textContent = state.part ? "none yet: click a face" : "open a part first";
+    list.append(li);
+    return;
+  }
+  for (const name of state.picked) {
+    const surface = viewer.surfaces.find((s) => s.name === name);
+    const li = document.createElement("li");
+    li.dataset.surface = name;
+    li.title = surface ? surface.label : name;
+    li.textContent = surface ? surface.label : name;
+    const drop = document.createElement("button");
+    drop.type = "button";
+    drop.textContent = "×";
+    drop.setAttribute("aria-label", `drop ${name}`);
+    drop.addEventListener("click", () => togglePick(name));
+    li.append(drop);
+    list.append(li);
+  }
+}
+
+function showHover(label, x, y) {
+  const box = $("hover");
+  if (!label) {
+    box.hidden = true;
+    return;
+  }
+  const view = $("view").getBoundingClientRect();
+  box.textContent = label;
+  box.style.left = `${x - view.left + 14}px`;
+  box.style.top = `${y - view.top + 14}px`;
+  box.hidden = false;
+}
+
+// Completing.
+
+function numberOf(id) {
+  const value = Number($(id).value);
+  return Number.isFinite(value) && $(id).value !== "" ? value : null;
+}
+
+$("complete").addEventListener("click", async () => {
+  if (state.busy || !state.part || state.picked.length === 0) return;
+  clearError();
+  state.busy = true;
+  window.csgpt.result = null;
+  updateControls();
+  viewer.clearCompletion();
+  $("result").hidden = true;
+  try {
+    const job = await request("/api/complete", {
+      json: {
+        script: state.part.script,
+        reuse: state.picked,
+        text: $("text").value.trim() || null,
+        name: state.part.name,
+        num_candidates: numberOf("num-candidates"),
+        max_new_tokens: numberOf("max-new-tokens"),
+        temperature: numberOf("temperature"),
+        seed: numberOf("seed"),
+      },
+    });
+    const result = await waitForJob(job, showProgress);
+    state.result = result;
+    state.resultJob = job.id;
+    showResult(result, job.id);
+  } catch (error) {
+    showError(error);
+  } finally {
+    hideProgress();
+    state.busy = false;
+    updateControls();
+  }
+});
+
+function showResult(result, jobId) {
+  $("result").hidden = false;
+  const candidates = result.candidates.length;
+  const passing = result.candidates.filter((c) => c.passed).length;
+  if (result.passed) {
+    $("summary").textContent =
+      `${result.cells.output} new cells (in colour); ${passing} of ${candidates} candidates passed every check.`;
+    viewer.showCompletion(result.mesh);
+    viewer.setCompletionVisible($("show-completion").checked);
+  } else {
+    $("summary").textContent = "No completion passed the checks; try other surfaces, a text, or more candidates.";
+    showError(new ApiError(result.why_none));
+  }
+  const checks = $("checks");
+  checks.replaceChildren();
+  for (const [name, ok] of Object.entries(result.checks)) {
+    const li = document.createElement("li");
+    li.className = ok ? "ok" : "failed";
+    li.dataset.check = name;
+    li.textContent = CHECK_NAMES[name] || name;
+    checks.append(li);
+  }
+  const downloads = $("downloads");
+  downloads.replaceChildren();
+  for (const fmt of result.downloads) {
+    const a = document.createElement("a");
+    a.href = `/api/jobs/${jobId}/download/${fmt}`;
+    a.download = "";
+    a.textContent = { script: "script (.py)", step: "STEP", stl: "STL" }[fmt] || fmt;
+    downloads.append(a);
+  }
+  const list = $("candidates");
+  list.replaceChildren();
+  for (const c of result.candidates) {
+    const li = document.createElement("li");
+    const verdict = c.passed ? "passed" : c.problems.join("; ");
+    li.textContent = `log-prob ${c.log_prob.toFixed(1)}, ${c.tokens} tokens: ${verdict}`;
+    list.append(li);
+  }
+  $("completion-script").textContent = result.completion_script || "";
+  $("use-result").hidden = !result.passed;
+  $("completion-details").hidden = !result.passed;
+  $("show-completion").parentElement.hidden = !result.passed;
+  window.csgpt.result = {
+    passed: result.passed,
+    checks: result.checks,
+    outputCells: result.cells.output,
+    shown: viewer.output.children.length,
+  };
+}
+
+$("show-completion").addEventListener("change", () => viewer.setCompletionVisible($("show-completion").checked));
+
+function updateControls() {
+  $("complete").disabled = state.busy || state.loading || !state.part || state.picked.length === 0;
+  $("complete").textContent = state.busy ? "Completing..." : "Complete";
+  $("open-example").disabled = state.loading || state.busy;
+  $("upload").disabled = state.loading || state.busy;
+  $("use-result").disabled = state.loading || state.busy;
+}
+
+// Start: the examples, and what the model accepts.
+
+async function start() {
+  renderPicked();
+  try {
+    const [examples, health] = await Promise.all([request("/api/examples"), request("/api/health")]);
+    const select = $("example");
+    for (const example of examples) {
+      const option = document.createElement("option");
+      option.value = example.name;
+      option.dataset.cells = example.cells;
+      option.textContent = `${example.name} (${example.cells} cells)`;
+      option.title = example.about;
+      select.append(option);
+    }
+    syncKeep();
+    if (health.accepts_text === false) {
+      $("text").disabled = true;
+      $("text").placeholder = "this model was trained without texts";
+    }
+  } catch (error) {
+    showError(error);
+  }
+}
+
+// A small hook for tests: where a surface shows on the screen, and what the page holds.
+window.csgpt = {
+  ready: false,
+  part: null,
+  result: null,
+  errors: [],
+  picked: () => [...state.picked],
+  surfaceScreenPoint: (name) => viewer.screenPoint(name),
+  visibleSurfaces: () => viewer.surfaces.map((s) => s.name).filter((n) => viewer.screenPoint(n) !== null),
+};
+
+start();
