@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from csgpt.convert.convert import ConvertOptions
@@ -14,6 +15,14 @@ from tests.helpers import needs_freecad, shared_data
 # Real ABC parts whose GEOUNED cells come out axis-aligned: quick enough for every run.
 ALIGNED_ABC = ("00000068", "00001728", "00006122")
 MFCAD_SAMPLE = ("10-10-19", "10-12-19", "12-12-12-19")
+# Real ABC parts that GEOUNED 1.6.2 gets wrong at its defaults, each with the GEOUNED settings
+# and the number of repairs that give verified cells (see test_mended_abc_parts_...).
+MENDED_ABC = {
+    "00001906": ("all-faces", 0),  # slivers lose their faces under 0.01 mm^2 and overlap
+    "00002196": ("default", 1),  # half-round edges lose their corners beside the flat faces
+    "00008422": ("default", 0),  # the kernel empties a solid of 173 mm^3: refereed and built again
+    "00509745": ("default", 1),  # the STEP's solids overlap: the part is their union
+}
 
 
 def test_unsupported_abc_parts_are_rejected_with_their_surface_kinds(tmp_path):
@@ -52,6 +61,44 @@ def test_aligned_abc_parts_convert_and_verify_with_more_cells_allowed(tmp_path):
         assert result.valid and sum(result.volumes) == pytest.approx(r["cad_volume"], rel=1e-3)
 
 
+def _sampled_mismatch(step_path: str, cells: list, points: int = 2000) -> tuple[int, int]:
+    """Points of the solid's box where the CAD kernel's point test and the cells disagree, and
+    points that more than one cell holds: a check that uses no boolean operation at all."""
+    from OCP.BRepClass3d import BRepClass3d_SolidClassifier
+    from OCP.gp import gp_Pnt
+    from OCP.TopAbs import TopAbs_IN, TopAbs_SOLID
+    from OCP.TopExp import TopExp_Explorer
+
+    step = read_step(step_path)
+    classifiers = []
+    explorer = TopExp_Explorer(step.shape, TopAbs_SOLID)
+    while explorer.More():
+        classifiers.append(BRepClass3d_SolidClassifier(explorer.Current()))
+        explorer.Next()
+    samples = np.random.default_rng(0).uniform(step.box[0], step.box[1], (points, 3))
+    in_cad = []
+    for x, y, z in samples:
+        states = []
+        for classifier in classifiers:
+            classifier.Perform(gp_Pnt(float(x), float(y), float(z)), 1e-7)
+            states.append(classifier.State() == TopAbs_IN)
+        in_cad.append(any(states))
+    holders = sum(c.contains(samples).astype(int) for c in cells)
+    return int(np.sum(np.array(in_cad) != (holders > 0))), int(np.sum(holders > 1))
+
+
+def test_mended_abc_parts_convert_and_verify_with_the_settings_and_repairs_they_need(tmp_path):
+    needs_freecad()
+    files = [shared_data("abc-aligned-large", f"{name}.step") for name in MENDED_ABC]
+    convert_all(files, tmp_path, ConvertOptions(max_cells=100), workers=1, progress=False)
+    _check_converted(tmp_path, len(files))
+    for r in read_manifest(tmp_path):
+        settings, repairs = MENDED_ABC[Path(r["source"]).stem]
+        assert (r["geouned_settings"], len(r["repairs"])) == (settings, repairs), r
+        assert r["csg_volume"] == pytest.approx(r["cad_volume"], rel=1e-4)
+        assert _sampled_mismatch(r["source"], read_script_file(r["output"]).cells) == (0, 0)
+
+
 def test_mfcad_parts_convert_and_verify(tmp_path):
     needs_freecad()
     files = [shared_data("mfcad-aligned", f"{name}.step") for name in MFCAD_SAMPLE]
@@ -60,13 +107,10 @@ def test_mfcad_parts_convert_and_verify(tmp_path):
 
 
 @pytest.mark.slow
-def test_large_abc_parts_convert_or_fail_verification(tmp_path):
-    """31 of the 38 convert and verify; GEOUNED's cells for the other 7 overlap or miss volume."""
+def test_all_large_abc_parts_convert_and_verify(tmp_path):
+    """All 38, 6 of them with fallback settings or repairs (about 130 s on one core)."""
     needs_freecad()
-    convert_all([shared_data("abc-aligned-large")], tmp_path, ConvertOptions(max_cells=100), progress=False)
+    convert_all([shared_data("abc-aligned-large")], tmp_path, ConvertOptions(max_cells=100), workers=1, progress=False)
+    _check_converted(tmp_path, 38)
     records = read_manifest(tmp_path)
-    converted = [r for r in records if r["status"] == "converted"]
-    assert len(records) == 38 and len(converted) >= 31
-    assert {r["reason"] for r in records if r["status"] != "converted"} <= {"overlap", "volume_mismatch"}
-    for r in converted:
-        assert r["csg_volume"] == pytest.approx(r["cad_volume"], rel=1e-3)
+    assert sum(r["geouned_settings"] != "default" or bool(r["repairs"]) for r in records) == 6

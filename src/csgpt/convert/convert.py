@@ -9,7 +9,12 @@ The steps, each of which either passes or rejects the file with its reason:
 4. drop cells of no volume (GEOUNED leaves slivers; an unbounded cell is a bad cell), then
    count the cells (too few, too many);
 5. verify: every cell bounded and non-empty, no two cells overlapping, and the cells' total
-   volume equal to the CAD solid's within the tolerance (volume mismatch, overlap, bad cell).
+   volume equal to the CAD solid's within the tolerance (volume mismatch, overlap, bad cell);
+6. where verification fails, repair what the CAD solid proves wrong in GEOUNED's cells
+   (:mod:`csgpt.convert.geouned_repair`) and verify again; where that fails too, start again
+   at step 2 with GEOUNED's next fallback settings
+   (:data:`csgpt.convert.geouned_run.FALLBACK_SETTINGS`). The manifest records which
+   settings and repairs gave the accepted cells, and how the settings before them failed.
 
 A converted part is written as a script; nothing is written for a rejected one.
 """
@@ -19,14 +24,23 @@ from __future__ import annotations
 import hashlib
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 from csgpt.convert.geouned_cells import project_cells
-from csgpt.convert.geouned_run import GeounedError, run_geouned
-from csgpt.convert.geouned_script import read_geouned_script
-from csgpt.convert.step_file import read_step, unsupported_faces
+from csgpt.convert.geouned_repair import continue_tangent_faces, separate_solids
+from csgpt.convert.geouned_run import (
+    DEFAULT_SETTINGS,
+    FALLBACK_SETTINGS,
+    GeounedError,
+    GeounedSettings,
+    run_geouned,
+)
+from csgpt.convert.geouned_script import GeounedScript, read_geouned_script
+from csgpt.convert.step_file import StepSolid, read_step, union_volume, unsupported_faces
+from csgpt.convert.verify import KernelCells, cell_volumes, check_cells, open_sides
 from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import XPlane, YPlane, ZPlane
@@ -47,6 +61,13 @@ REASONS = (
     "crash",
 )
 """Every reason a file can be rejected for, as the manifest spells it."""
+
+SOLIDS_OVERLAP = 1e-6
+"""A STEP file's solids overlap when their union is smaller than their sum by this, relative (the
+kernel's volumes are good to about 1e-9)."""
+
+RETRIED = ("bad_cell", "overlap", "volume_mismatch")
+"""Failures of verification after which GEOUNED runs again with the next fallback settings."""
 
 
 @dataclass(frozen=True)
@@ -82,6 +103,8 @@ class ConversionRecord:
     geouned_seconds: float = 0.0
     output: str | None = None
     faces: dict[str, int] = field(default_factory=dict)
+    geouned_settings: str | None = None  # the GEOUNED settings whose cells were accepted
+    repairs: list[str] = field(default_factory=list)  # what was repaired in GEOUNED's cells
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -95,47 +118,63 @@ def part_id(path: str | Path) -> str:
 
 
 class _Rejected(Exception):
-    def __init__(self, reason: str, detail: str) -> None:
-        self.reason, self.detail = reason, detail
+    def __init__(self, reason: str, detail: str, cells: int | None = None) -> None:
+        self.reason, self.detail, self.cells = reason, detail, cells
 
 
-def _within_box(cells: tuple[Cell, ...], box: tuple[list[float], list[float]]) -> tuple[Cell, ...]:
+@dataclass
+class _Accepted:
+    cells: tuple[Cell, ...]
+    csg_volume: float
+    cad_volume: float
+    notes: list[str]
+    repairs: list[str]
+
+
+def _box_cell(box: tuple[list[float], list[float]]) -> Cell:
+    """The solid's bounding box as a cell."""
+    planes = (XPlane, YPlane, ZPlane)
+    return Cell(
+        tuple(Halfspace(planes[a](box[0][a]), 1) for a in range(3))
+        + tuple(Halfspace(planes[a](box[1][a]), -1) for a in range(3))
+    )
+
+
+def _within_box(cells: tuple[Cell, ...], box: tuple[list[float], list[float]], kernel: KernelCells) -> tuple[Cell, ...]:
     """GEOUNED drops a cell's planes that its solid's bounding box makes redundant, which can leave
     the cell open; the box's planes close it again (only on the axes where the cell is open)."""
-    from csgpt.convert.verify import open_sides
-
     planes = (XPlane, YPlane, ZPlane)
     out = []
-    for cell, sides in zip(cells, open_sides(cells)):
+    for cell, sides in zip(cells, open_sides(cells, kernel)):
         extra = [Halfspace(planes[axis](box[0 if low else 1][axis]), 1 if low else -1) for axis, low in sides]
         out.append(Cell(cell.halfspaces + tuple(extra)) if extra else cell)
     return tuple(out)
 
 
 def _without_empty_cells(
-    cells: tuple[Cell, ...], box: tuple[list[float], list[float]], record: ConversionRecord
-) -> tuple[Cell, ...]:
-    """The cells closed by the solid's box and less those of no volume (GEOUNED leaves slivers)."""
-    from csgpt.convert.verify import cell_volumes
-
-    volumes = cell_volumes(cells)
+    cells: tuple[Cell, ...], solids: tuple[int, ...], box: tuple[list[float], list[float]], kernel: KernelCells
+) -> tuple[tuple[Cell, ...], tuple[int, ...], list[str]]:
+    """The cells closed by the solid's box and less those of no volume (GEOUNED leaves slivers),
+    each with the CAD solid it comes from, and a note of what was dropped."""
+    volumes = cell_volumes(cells, kernel)
     if any(math.isinf(v) for v in volumes):
-        cells = _within_box(cells, box)
-        volumes = cell_volumes(cells)
+        cells = _within_box(cells, box, kernel)
+        volumes = cell_volumes(cells, kernel)
     unbounded = [i + 1 for i, v in enumerate(volumes) if math.isinf(v)]
     if unbounded:
-        raise _Rejected("bad_cell", f"cells {unbounded} of GEOUNED's output are unbounded")
-    kept = tuple(c for c, v in zip(cells, volumes) if v > tolerances.VOLUME)
-    if len(kept) < len(cells):
-        record.detail = f"dropped {len(cells) - len(kept)} empty cells of GEOUNED's output"
-    return kept
+        raise _Rejected("bad_cell", f"cells {unbounded} of GEOUNED's output are unbounded", len(cells))
+    keep = [v > tolerances.VOLUME for v in volumes]
+    notes = [f"dropped {keep.count(False)} empty cells of GEOUNED's output"] if not all(keep) else []
+    return (
+        tuple(c for c, k in zip(cells, keep) if k),
+        tuple(s for s, k in zip(solids, keep) if k),
+        notes,
+    )
 
 
-def _verify(cells: tuple[Cell, ...], cad_volume: float, options: ConvertOptions) -> float:
+def _verify(cells: Sequence[Cell], cad_volume: float, options: ConvertOptions, kernel: KernelCells) -> float:
     """Check the cells against the CAD solid; returns their total volume."""
-    from csgpt.convert.verify import check_cells
-
-    report = check_cells(cells)
+    report = check_cells(cells, kernel, contacts=False)
     bad = [i + 1 for i, (v, b) in enumerate(zip(report.volumes, report.bounded)) if not b or v <= 0.0]
     if bad:
         raise _Rejected("bad_cell", f"cells {bad} are unbounded or empty")
@@ -146,6 +185,102 @@ def _verify(cells: tuple[Cell, ...], cad_volume: float, options: ConvertOptions)
     if abs(total - cad_volume) > options.volume_tolerance * cad_volume:
         raise _Rejected("volume_mismatch", f"cells {total:.6g} mm^3 against CAD {cad_volume:.6g} mm^3")
     return total
+
+
+def _count(cells: Sequence[Cell], options: ConvertOptions) -> None:
+    if len(cells) < options.min_cells:
+        raise _Rejected("too_few_cells", f"{len(cells)} cells, fewer than {options.min_cells}", len(cells))
+    if len(cells) > options.max_cells:
+        raise _Rejected("too_many_cells", f"{len(cells)} cells, more than {options.max_cells}", len(cells))
+
+
+def _repair(
+    cells: tuple[Cell, ...], solids: tuple[int, ...], step: StepSolid, kernel: KernelCells
+) -> tuple[tuple[Cell, ...], float, list[str]]:
+    """The repairs the CAD solid proves (see :mod:`csgpt.convert.geouned_repair`): the cells, the
+    volume they must have, and what was repaired (nothing: the cells as they were)."""
+    repairs = []
+    cad_volume = step.volume
+    if step.solids > 1:
+        union = union_volume(step)
+        if step.volume - union > SOLIDS_OVERLAP * step.volume:
+            found, _, cut = separate_solids(cells, solids, kernel)
+            cells, cad_volume = tuple(found), union
+            repairs.append(
+                f"the STEP's {step.solids} solids overlap by {step.volume - union:.6g} mm^3: the part is their "
+                f"union of {union:.6g} mm^3, and {cut} cells were cut where cells of two solids overlap"
+            )
+    extended, added = continue_tangent_faces(cells, step.shape, kernel)
+    if added:
+        cells = tuple(extended)
+        repairs.append(f"added {added} corners beside cylinder faces that continue into tangent planes")
+    return cells, cad_volume, repairs
+
+
+def _attempt(
+    source: str | Path, step: StepSolid, settings: GeounedSettings, options: ConvertOptions, record: ConversionRecord
+) -> _Accepted:
+    """GEOUNED's cells for the file under one set of settings, verified (repaired where the CAD proves it)."""
+    t = time.perf_counter()
+    try:
+        text = run_geouned(source, settings)
+    except GeounedError as e:
+        raise _Rejected("geouned_error", str(e)) from None
+    finally:
+        record.geouned_seconds += time.perf_counter() - t
+    script = read_geouned_script(text, str(source))
+    if script.unknown:
+        raise _Rejected("unsupported_surface", "GEOUNED used " + ", ".join(script.unknown))
+    try:
+        return _verified(script, step, options)
+    except CsgptError as e:  # a check that cannot be made on these cells
+        raise _Rejected("bad_cell", str(e)) from None
+
+
+def _verified(script: GeounedScript, step: StepSolid, options: ConvertOptions) -> _Accepted:
+    """The script's cells in mm, less empty ones, verified (repaired where the CAD proves it)."""
+    solids = [project_cells(solid) for solid in script.solids]
+    cells = tuple(c for solid in solids for c in solid)
+    labels = tuple(k for k, solid in enumerate(solids) for _ in solid)
+    kernel = KernelCells((*cells, _box_cell(step.box)))
+    cells, labels, notes = _without_empty_cells(cells, labels, step.box, kernel)
+    _count(cells, options)
+    try:
+        return _Accepted(cells, _verify(cells, step.volume, options, kernel), step.volume, notes, [])
+    except _Rejected as failure:
+        repaired, cad_volume, repairs = _repair(cells, labels, step, kernel)
+        if not repairs:
+            raise _Rejected(failure.reason, "; ".join([*notes, failure.detail]), len(cells)) from None
+        try:
+            _count(repaired, options)
+            return _Accepted(repaired, _verify(repaired, cad_volume, options, kernel), cad_volume, notes, repairs)
+        except _Rejected as again:
+            detail = "; ".join([*notes, failure.detail, "after repair (" + "; ".join(repairs) + "): " + again.detail])
+            raise _Rejected(again.reason, detail, len(repaired)) from None
+
+
+def _first_accepted(
+    source: str | Path, step: StepSolid, options: ConvertOptions, record: ConversionRecord
+) -> tuple[_Accepted, GeounedSettings, list[tuple[GeounedSettings, _Rejected]]]:
+    """The first GEOUNED settings whose cells pass, the cells, and how the settings before failed.
+
+    Raises:
+        _Rejected: every settings failed (with the first failure's reason, and every detail), or
+            one failed for a reason that other settings do not mend.
+    """
+    failures: list[tuple[GeounedSettings, _Rejected]] = []
+    for settings in (DEFAULT_SETTINGS, *FALLBACK_SETTINGS):
+        try:
+            return _attempt(source, step, settings, options, record), settings, failures
+        except _Rejected as r:
+            failures.append((settings, r))
+            if r.reason not in RETRIED:
+                break
+    first = failures[0][1]
+    record.cells = first.cells
+    if len(failures) == 1:
+        raise first
+    raise _Rejected(first.reason, "; ".join(f"{s.name} settings: {r.reason}: {r.detail}" for s, r in failures))
 
 
 def convert_one(
@@ -166,24 +301,12 @@ def convert_one(
         unsupported = unsupported_faces(step)
         if unsupported:
             raise _Rejected("unsupported_surface", ", ".join(unsupported))
-        t = time.perf_counter()
-        try:
-            text = run_geouned(source)
-        except GeounedError as e:
-            raise _Rejected("geouned_error", str(e)) from None
-        finally:
-            record.geouned_seconds = time.perf_counter() - t
-        script = read_geouned_script(text, str(source))
-        if script.unknown:
-            raise _Rejected("unsupported_surface", "GEOUNED used " + ", ".join(script.unknown))
-        cells = tuple(c for solid in script.solids for c in project_cells(solid))
-        cells = _without_empty_cells(cells, step.box, record)
-        record.cells = len(cells)
-        if len(cells) < options.min_cells:
-            raise _Rejected("too_few_cells", f"{len(cells)} cells, fewer than {options.min_cells}")
-        if len(cells) > options.max_cells:
-            raise _Rejected("too_many_cells", f"{len(cells)} cells, more than {options.max_cells}")
-        record.csg_volume = _verify(cells, step.volume, options)
+        accepted, settings, failures = _first_accepted(source, step, options, record)
+        cells = accepted.cells
+        record.geouned_settings, record.repairs = settings.name, accepted.repairs
+        record.cells, record.cad_volume, record.csg_volume = len(cells), accepted.cad_volume, accepted.csg_volume
+        earlier = [f"{s.name} settings: {r.reason}: {r.detail}" for s, r in failures]
+        record.detail = "; ".join([*accepted.notes, *earlier])
         out = Path(output_dir) / f"{record.part_id}.py"
         tmp = out.with_suffix(".tmp")
         tmp.write_text(write_script(cells), encoding="utf-8")

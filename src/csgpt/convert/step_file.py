@@ -13,7 +13,7 @@ from typing import Any
 
 from csgpt.errors import CsgptError
 
-__all__ = ["StepSolid", "read_step", "unsupported_faces"]
+__all__ = ["StepSolid", "read_step", "union_volume", "unsupported_faces"]
 
 ALIGNED = 5e-7
 """How far from a coordinate axis a plane's normal or a cylinder's axis may point, as ``1 - |cos|``.
@@ -106,3 +106,22 @@ def read_step(path: str | Path) -> StepSolid:
 def unsupported_faces(step: StepSolid) -> list[str]:
     """Face kinds that are not axis-aligned planes or axis-parallel cylinders, most common first."""
     return [kind for kind, _ in step.faces.most_common() if kind not in ("plane", "cylinder")]
+
+
+def union_volume(step: StepSolid) -> float:
+    """The volume of the union of the file's solids: less than ``step.volume`` where solids overlap.
+
+    Raises:
+        GeometryError: the kernel failed to fuse the solids.
+    """
+    from OCP.TopAbs import TopAbs_SOLID
+    from OCP.TopExp import TopExp_Explorer
+
+    from csgpt.cad.solids import empty_shape, fuse, shape_volume
+
+    union = empty_shape()
+    explorer = TopExp_Explorer(step.shape, TopAbs_SOLID)
+    while explorer.More():
+        union = fuse(union, explorer.Current())
+        explorer.Next()
+    return abs(shape_volume(union))
