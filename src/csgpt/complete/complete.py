@@ -17,8 +17,8 @@ from typing import Any
 
 from csgpt.complete.grammar import GrammarLimits
 from csgpt.complete.model import LoadedModel, load_model
-from csgpt.complete.sampling import sample_completions
-from csgpt.complete.verdict import Verdict, judge
+from csgpt.complete.sampling import Sample, sample_completions
+from csgpt.complete.verdict import CHECKS, Verdict, judge
 from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import Surface
 from csgpt.errors import CsgptError
@@ -29,6 +29,15 @@ __all__ = ["STEP_SUFFIXES", "Candidate", "Completion", "complete", "read_input"]
 
 STEP_SUFFIXES = (".step", ".stp")
 DEFAULT_LIMITS = GrammarLimits()
+RETRY_SEED_STEP = 7919  # each round's seed: seed + step * round
+FAILURES = {
+    "parses": "did not parse or did not end",
+    "cells_valid": "unbounded or empty cells",
+    "overlap_free": "overlapping cells",
+    "connected": "cells apart from the input",
+    "reuse_used": "reuse surfaces left unused",
+}
+"""How :meth:`Completion.why_none` names each failed check of :data:`~csgpt.complete.verdict.CHECKS`."""
 
 
 @dataclass(frozen=True)
@@ -129,17 +138,15 @@ class Completion:
         return self.input_script.rstrip("\n") + "\n" + self.completion_script()
 
     def why_none(self) -> str:
-        """Why no candidate passed: each distinct problem with how many candidates had it."""
+        """Why no candidate passed: how many candidates failed each check, and the most likely one's problems."""
         if self.best is not None:
             return ""
-        counts: dict[str, int] = {}
-        for c in self.candidates:
-            for p in c.problems:
-                kind = p.split(":")[0] if p.startswith("it does not parse") else p
-                counts[kind] = counts.get(kind, 0) + 1
-        ranked = sorted(counts.items(), key=lambda x: -x[1])
-        listed = "; ".join(f"{p} ({k} of {len(self.candidates)})" for p, k in ranked)
-        return f"none of the {len(self.candidates)} candidates passed the checks: {listed}"
+        n = len(self.candidates)
+        counts = {check: sum(c.verdict.checks.get(check) is False for c in self.candidates) for check in CHECKS}
+        listed = ", ".join(f"{FAILURES[k]} ({v} of {n})" for k, v in counts.items() if v)
+        likely = self.most_likely
+        example = f"; the most likely: {'; '.join(likely.problems)}" if likely is not None else ""
+        return f"none of the {n} candidates passed the checks: {listed}{example}"
 
 
 def _converted(path: Path) -> Script:
@@ -213,6 +220,7 @@ def complete(
     max_new_tokens: int = 768,
     seed: int = 0,
     constrained: bool = True,
+    retries: int = 2,
     limits: GrammarLimits = DEFAULT_LIMITS,
     progress: Callable[[str], None] | None = None,
 ) -> Completion:
@@ -229,6 +237,8 @@ def complete(
         max_new_tokens: the most tokens per candidate.
         seed: seed of the sampling: the same seed, input and model give the same candidates.
         constrained: decode under the script grammar (False only to measure what it buys).
+        retries: when no candidate passes, rounds of sampling again, each failed candidate from
+            its last sound cell (0: the k candidates alone, as the paper samples).
         limits: the grammar's bounds on one completion.
         progress: called with a short line at each stage.
 
@@ -254,22 +264,31 @@ def complete(
     start = time.perf_counter()
     prompt_ids = encode_prompt(loaded.tokenizer, input_script, text)
     grammar = loaded.grammar(len(prompted.names), len(prompted.cells), limits) if constrained else None
-    say(f"sampling {num_candidates} candidates")
-    sampled = time.perf_counter()
-    samples = sample_completions(
-        loaded,
-        prompt_ids,
-        num=num_candidates,
-        temperature=temperature,
-        max_new_tokens=max_new_tokens,
-        seed=seed,
-        grammar=grammar,
-    )
-    say("checking the candidates")
-    checked = time.perf_counter()
-    candidates = tuple(
-        Candidate(s.text, s.log_prob, s.tokens, judge(s.text, prompted, surfaces, s.finished)) for s in samples
-    )
+    timings = {"sampling": 0.0, "checks": 0.0}
+    candidates: list[Candidate] = []
+    prefixes: list[Sample] | None = None
+    for round in range(retries + 1):
+        say(f"sampling {len(prefixes) if prefixes else num_candidates} candidates (round {round + 1})")
+        t = time.perf_counter()
+        samples = sample_completions(
+            loaded,
+            prompt_ids,
+            num=num_candidates,
+            temperature=temperature,
+            max_new_tokens=max_new_tokens,
+            seed=seed + RETRY_SEED_STEP * round,
+            grammar=grammar,
+            prefixes=prefixes,
+        )
+        say("checking the candidates")
+        t2 = time.perf_counter()
+        judged = [(s, judge(s.text, prompted, surfaces, s.finished)) for s in samples]
+        candidates += [Candidate(s.text, s.log_prob, s.tokens, v) for s, v in judged]
+        timings["sampling"] += t2 - t
+        timings["checks"] += time.perf_counter() - t2
+        if any(c.passed for c in candidates) or temperature == 0:
+            break
+        prefixes = [_restart(s, prompted, surfaces) for s, _ in judged]
     passed = [c for c in candidates if c.passed]
     best = max(passed, key=lambda c: c.log_prob) if passed else None
     settings = {
@@ -279,7 +298,25 @@ def complete(
         "max_new_tokens": max_new_tokens,
         "seed": seed,
         "constrained": constrained,
+        "retries": retries,
     }
-    end = time.perf_counter()
-    timings = {"sampling": checked - sampled, "checks": end - checked}
-    return Completion(prompted, input_script, surfaces, text, candidates, best, end - start, settings, timings)
+    return Completion(
+        prompted, input_script, surfaces, text, tuple(candidates), best, time.perf_counter() - start, settings, timings
+    )
+
+
+def _restart(sample: Sample, context: Script, reuse: tuple[Surface, ...]) -> Sample:
+    """Where a failed sample is sampled again: after its last cell that is sound and not its last cell.
+
+    Its cells are kept from the first while each is bounded, non-empty and clear of the cells
+    before it, but never all of them (the last one goes, so that a completion that failed only for
+    reuse or connection is drawn on differently); the new draw starts after the kept cells' lines.
+    """
+    lines = sample.text.splitlines(keepends=True)
+    ends = [i + 1 for i, line in enumerate(lines) if line.startswith("C") and line.endswith("\n")]
+    keep = 0
+    if ends:
+        whole = "".join(lines[: ends[-1]])
+        keep = min(judge(whole, context, reuse).sound_cells, len(ends) - 1)
+    cut = sample.cut(len("".join(lines[: ends[keep - 1]]))) if keep else None
+    return cut or Sample((), (), (), 0.0, False)

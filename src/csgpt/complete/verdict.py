@@ -29,11 +29,14 @@ class Verdict:
         script: the parsed completion, or None when it did not parse.
         checks: each check of :data:`CHECKS` that ran, and whether it passed.
         problems: why it failed, one sentence per failed check; empty when it passed.
+        sound_cells: how many of its first cells are each bounded, non-empty and clear of every
+            cell before them (where a resampling may start again).
     """
 
     script: Script | None
     checks: dict[str, bool] = field(default_factory=dict)
     problems: tuple[str, ...] = ()
+    sound_cells: int = 0
 
     @property
     def passed(self) -> bool:
@@ -86,4 +89,9 @@ def judge(text: str, context: Script, reuse: Sequence[Surface], finished: bool =
     checks["reuse_used"] = not unused
     if unused:
         problems.append(f"it does not use {', '.join(unused)} of the reuse line")
-    return Verdict(script, checks, tuple(problems))
+    sound = 0
+    for i in range(n, n + len(script.cells)):
+        if not report.bounded[i] or report.volumes[i] <= 0 or any(b == i for _, b in report.overlaps):
+            break
+        sound += 1
+    return Verdict(script, checks, tuple(problems), sound)
