@@ -1,8 +1,9 @@
 """Completion speed: latency p50/p90, candidates per second, and what the grammar costs.
 
-For each of ``--pairs`` inputs of a dataset's test split, ``csgpt.complete.complete`` runs twice
-with the same model, seed and settings: under the grammar (as the product does) and without it.
-Latency is the wall time of a whole completion (sampling and checks); the grammar's cost is the
+For each of ``--pairs`` inputs of a dataset's test split, ``csgpt.complete.complete`` runs as the
+product runs it (grammar, ``--retries`` rounds of sampling again when no candidate passes): its
+wall time (sampling and checks) is the latency. Then twice more with one round each, the same
+model, seed and settings, under the grammar and without it; the grammar's cost is the
 ratio of sampling seconds per decoding step of the batch (a step makes one token of every
 candidate still running), constrained over unconstrained, taken pair by pair (the two runs of a
 pair are made one after the other, so machine noise weighs on both) and summarised by its median
@@ -28,7 +29,9 @@ def quantile(values: list[float], q: float) -> float:
     return ordered[min(len(ordered) - 1, round(q * (len(ordered) - 1)))]
 
 
-def timed(source: str, model: Any, constrained: bool, args: argparse.Namespace) -> tuple[float, float, int, Any]:
+def timed(
+    source: str, model: Any, constrained: bool, args: argparse.Namespace, retries: int
+) -> tuple[float, float, int, Any]:
     """Wall seconds of the completion, seconds of its sampling, its decoding steps, and the result.
 
     A batch decodes until its longest candidate ends, so the steps are the longest candidate's tokens.
@@ -44,6 +47,7 @@ def timed(source: str, model: Any, constrained: bool, args: argparse.Namespace) 
         temperature=args.temperature,
         seed=args.seed,
         constrained=constrained,
+        retries=retries,
     )
     wall = time.perf_counter() - t
     return wall, result.timings["sampling"], max(c.tokens for c in result.candidates), result
@@ -58,6 +62,7 @@ def main() -> None:
     parser.add_argument("--max-new-tokens", type=int, default=768)
     parser.add_argument("--temperature", type=float, default=0.8)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--retries", type=int, default=2, help="rounds of sampling again (latency runs only)")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--json", help="also write the numbers here")
     args = parser.parse_args()
@@ -72,11 +77,12 @@ def main() -> None:
     rows = list(iter_rows(Path(args.data), "test"))
     step = max(1, len(rows) // args.pairs)
     rows = rows[::step][: args.pairs]
-    timed(rows[0]["input"], model, True, args)  # warm-up: first-call costs stay out of the numbers
+    timed(rows[0]["input"], model, True, args, 0)  # warm-up: first-call costs stay out of the numbers
     latency, ratios, per_second, passed = [], [], [], 0
     for i, row in enumerate(rows):
-        wall, sampling, tokens, result = timed(row["input"], model, True, args)
-        _, free_sampling, free_tokens, _ = timed(row["input"], model, False, args)
+        wall, _, _, result = timed(row["input"], model, True, args, args.retries)
+        _, sampling, tokens, _ = timed(row["input"], model, True, args, 0)
+        _, free_sampling, free_tokens, _ = timed(row["input"], model, False, args, 0)
         latency.append(wall)
         per_second.append(len(result.candidates) / wall)
         ratios.append((sampling / tokens) / (free_sampling / free_tokens))
@@ -87,6 +93,7 @@ def main() -> None:
         "pairs": len(rows),
         "num_candidates": args.num_candidates,
         "threads": args.threads,
+        "retries": args.retries,
         "latency_p50_s": quantile(latency, 0.5),
         "latency_p90_s": quantile(latency, 0.9),
         "candidates_per_second": statistics.median(per_second),

@@ -6,8 +6,18 @@ from collections.abc import Callable
 
 from csgpt.csg.cells import Cell, Halfspace, Part
 from csgpt.csg.shapes import box, capped_cylinder, cylinder
+from csgpt.csg.surfaces import XPlane, YPlane, ZCylinder, ZPlane
 
-__all__ = ["EXAMPLES", "boss_plate", "bracket", "flange", "manifold", "pillar_block", "stepped_shaft"]
+__all__ = [
+    "EXAMPLES",
+    "boss_plate",
+    "bracket",
+    "flange",
+    "manifold",
+    "pillar_block",
+    "stepped_shaft",
+    "stud_plate",
+]
 
 
 def boss_plate() -> Part:
@@ -67,12 +77,38 @@ def pillar_block() -> Part:
     return Part((*tiles, *pillars, *ribs))
 
 
+
+def stud_plate() -> Part:
+    """A 20 x 30 x 5 plate with six studs on top, written as the synthetic toy bricks are.
+
+    The half-spaces come in the order GEOUNED gives the synthetic parts, so its first three
+    cells are an input that the shipped model has learnt to complete (more studs on the top).
+    """
+
+    def stud(x: float, y: float, order: int) -> Cell:
+        top, bottom, side = Halfspace(ZPlane(7), -1), Halfspace(ZPlane(5), 1), Halfspace(ZCylinder(x, y, 3), -1)
+        return Cell(((top, bottom, side), (top, side, bottom), (side, top, bottom))[order])
+
+    plate = Cell(
+        (
+            Halfspace(XPlane(0), 1),
+            Halfspace(YPlane(0), 1),
+            Halfspace(ZPlane(0), 1),
+            Halfspace(ZPlane(5), -1),
+            Halfspace(YPlane(30), -1),
+            Halfspace(XPlane(20), -1),
+        )
+    )
+    studs = [stud(15, 5, 0), stud(15, 15, 1), stud(5, 25, 1), stud(5, 15, 1), stud(5, 5, 2), stud(15, 25, 1)]
+    return Part((plate, *studs))
+
 EXAMPLES: dict[str, Callable[[], Part]] = {
     "boss_plate": boss_plate,
     "bracket": bracket,
     "flange": flange,
     "stepped_shaft": stepped_shaft,
     "manifold": manifold,
+    "stud_plate": stud_plate,
     "pillar_block": pillar_block,
 }
 """Every example part by name."""

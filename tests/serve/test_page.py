@@ -14,6 +14,8 @@ from tests.serve.conftest import artifact
 pytestmark = pytest.mark.browser
 
 PART, KEEP, PICKS = "bracket", 1, ["S6", "S1"]
+# The shipped model is tiny: it completes parts like its synthetic training parts, such as this one.
+REAL_PART, REAL_KEEP, REAL_PICKS = "stud_plate", 3, ["S4", "S7"]
 """The bracket's base plate, its top and its end face (both in the first view): its upright stands on them."""
 
 
@@ -102,8 +104,8 @@ def test_the_real_model_completes_a_part_picked_in_the_browser(browser, serve, r
     """End to end: the real completion and model, driven through the page."""
     page = browser.page
     with serve(create_app(model=real_model)) as url:
-        open_example(page, url, PART, KEEP)
-        pick(page, PICKS)
+        open_example(page, url, REAL_PART, REAL_KEEP)
+        pick(page, REAL_PICKS)
         page.click("#sampling summary")
         page.fill("#max-new-tokens", "384")  # one or two cells take about a hundred tokens
         state = None

@@ -25,6 +25,9 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--temperature", type=float, default=0.8, help="sampling temperature (0: one greedy candidate)")
     p.add_argument("--max-new-tokens", type=int, default=768, help="most tokens per candidate")
     p.add_argument("--seed", type=int, default=0, help="seed of the sampling")
+    p.add_argument(
+        "--retries", type=int, default=2, help="when none passes, rounds of sampling again from each one's sound cells"
+    )
     p.add_argument("--no-render", action="store_true", help="skip part.png")
     p.add_argument("--no-step", action="store_true", help="skip part.step")
     p.set_defaults(run=run)
@@ -43,6 +46,7 @@ def run(args: argparse.Namespace) -> int:
         temperature=args.temperature,
         max_new_tokens=args.max_new_tokens,
         seed=args.seed,
+        retries=args.retries,
         progress=lambda line: print(f"... {line}", file=sys.stderr),
     )
     print(
