@@ -30,7 +30,7 @@ convert-env: $(CONVERT_STAMP)
 openmc-env:
 	bash scripts/make-openmc-env.sh
 
-# The main job until a model ships: a part the project makes, through the CAD kernel and GEOUNED and back.
+# A part the project makes, through the CAD kernel and GEOUNED and back; then the shipped model completes a partial part.
 demo: $(CONVERT_STAMP)
 	@mkdir -p demo-out
 	$(BIN)/csgpt example manifold -o demo-out/manifold.py
@@ -38,6 +38,7 @@ demo: $(CONVERT_STAMP)
 	$(BIN)/csgpt convert demo-out/manifold.step -o demo-out/parts --no-progress
 	$(BIN)/csgpt check demo-out/parts/manifold-*.py
 	$(BIN)/csgpt render demo-out/manifold.py -o demo-out/manifold.png
+	$(BIN)/csgpt complete examples/stud_plate_base.py -o demo-out/stud_plate --seed 1
 
 # The page of `csgpt serve`: three.js and esbuild from the npm registry (pinned in web/package-lock.json),
 # bundled into src/csgpt/serve/static/ (git-ignored); esbuild's own binary comes as a package, so no install scripts run.
