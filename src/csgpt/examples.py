@@ -77,7 +77,6 @@ def pillar_block() -> Part:
     return Part((*tiles, *pillars, *ribs))
 
 
-
 def stud_plate() -> Part:
     """A 20 x 30 x 5 plate with six studs on top, written as the synthetic toy bricks are.
 
@@ -101,6 +100,7 @@ def stud_plate() -> Part:
     )
     studs = [stud(15, 5, 0), stud(15, 15, 1), stud(5, 25, 1), stud(5, 15, 1), stud(5, 5, 2), stud(15, 25, 1)]
     return Part((plate, *studs))
+
 
 EXAMPLES: dict[str, Callable[[], Part]] = {
     "boss_plate": boss_plate,
