@@ -106,7 +106,7 @@ def test_cli_writes_nothing_when_no_candidate_passes(model_dir, source, tmp_path
     out = tmp_path / "out"
     status = main(["complete", str(script), "-o", str(out), "--model", str(model_dir), "--max-new-tokens", "8"])
     assert status == 1 and not out.exists()
-    assert "token limit" in capsys.readouterr().err
+    assert "did not end" in capsys.readouterr().err
 
 
 def test_cli_bad_input_exits_2(model_dir, source, tmp_path, capsys):
