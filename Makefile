@@ -81,5 +81,7 @@ clean:
 PARTS ?= data/parts
 ABLATION_STEPS ?= 800
 ABLATION_PAIRS ?= 200
+ABLATION_CANDIDATES ?= 8
 ablation: $(STAMP)
-	$(BIN)/python -m csgpt.evaluate.ablation $(PARTS) -o ablation --steps $(ABLATION_STEPS) --limit $(ABLATION_PAIRS)
+	$(BIN)/python -m csgpt.evaluate.ablation $(PARTS) -o ablation --steps $(ABLATION_STEPS) --limit $(ABLATION_PAIRS) \
+		--num-candidates $(ABLATION_CANDIDATES)
