@@ -212,7 +212,7 @@ def write_ablation(summaries: Mapping[str, Mapping[str, Any]], out_dir: str | Pa
     lines = [
         "# Augmentation ablation (the paper's Table 1)",
         "",
-        "Each variant's model evaluated on its test split, beside the paper's column for that variant.",
+        "Each variant's model, evaluated on the same test pairs, beside the paper's column for that variant.",
         "",
         *ablation_table(summaries),
         "",
