@@ -3,7 +3,7 @@ import json
 import pytest
 
 from csgpt.cli import main
-from csgpt.complete import Completion, GrammarLimits, complete, load_model
+from csgpt.complete import Completion, GrammarLimits, complete, judge, load_model
 from csgpt.errors import CsgptError, ScriptError
 from csgpt.examples import EXAMPLES
 from csgpt.script import read_completion, write_script
@@ -132,7 +132,8 @@ def test_a_restart_keeps_the_sound_cells_and_drops_the_rest(model):
     pieces = tuple(model.tokenizer.decode([t]) for t in ids)
     sample = Sample(tuple(ids), pieces, (-1.0,) * len(ids), -0.5, True)
     assert sample.text == good_lines + bad and sample.log_prob == -len(ids) - 0.5
-    restart = _restart(sample, context, context.reuse)
+    restart = _restart(sample, judge(sample.text, context, context.reuse), context, context.reuse)
     assert restart.text == good_lines and not restart.finished  # every true cell kept, the bad one gone
     assert restart.log_prob == -len(model.tokenizer(good_lines, add_special_tokens=False)["input_ids"])
-    assert _restart(Sample(tuple(ids[:3]), pieces[:3], (-1.0,) * 3, 0.0, False), context, ()).ids == ()
+    short = Sample(tuple(ids[:3]), pieces[:3], (-1.0,) * 3, 0.0, False)
+    assert _restart(short, judge(short.text, context, (), finished=False), context, ()).ids == ()

@@ -147,4 +147,4 @@ def test_loads_with_datasets(parts_dir, tmp_path):
                                                  "variant", "text"}  # fmt: skip
     assert (out / "parts_by_cells.png").stat().st_size > 1000
     assert Path(out / "dataset.json").exists()
-    assert np.isin(list(summary.cell_counts), [2, 3, 7, 10]).all()
+    assert np.isin(list(summary.cell_counts), [len(b().cells) for b in EXAMPLES.values()]).all()

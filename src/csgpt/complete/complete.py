@@ -288,7 +288,7 @@ def complete(
         timings["checks"] += time.perf_counter() - t2
         if any(c.passed for c in candidates) or temperature == 0:
             break
-        prefixes = [_restart(s, prompted, surfaces) for s, _ in judged]
+        prefixes = [_restart(s, v, prompted, surfaces) for s, v in judged]
     passed = [c for c in candidates if c.passed]
     best = max(passed, key=lambda c: c.log_prob) if passed else None
     settings = {
@@ -305,7 +305,7 @@ def complete(
     )
 
 
-def _restart(sample: Sample, context: Script, reuse: tuple[Surface, ...]) -> Sample:
+def _restart(sample: Sample, verdict: Verdict, context: Script, reuse: tuple[Surface, ...]) -> Sample:
     """Where a failed sample is sampled again: after its last cell that is sound and not its last cell.
 
     Its cells are kept from the first while each is bounded, non-empty and clear of the cells
@@ -317,6 +317,8 @@ def _restart(sample: Sample, context: Script, reuse: tuple[Surface, ...]) -> Sam
     keep = 0
     if ends:
         whole = "".join(lines[: ends[-1]])
-        keep = min(judge(whole, context, reuse).sound_cells, len(ends) - 1)
+        # A finished sample ends with its last cell and was judged already; an unfinished one is judged up to it.
+        judged = verdict if verdict.script is not None and whole == sample.text else judge(whole, context, reuse)
+        keep = min(judged.sound_cells, len(ends) - 1)
     cut = sample.cut(len("".join(lines[: ends[keep - 1]]))) if keep else None
     return cut or Sample((), (), (), 0.0, False)

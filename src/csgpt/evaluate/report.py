@@ -68,6 +68,8 @@ def table1(summary: Mapping[str, Any], paper_variant: str = PAPER_BEST) -> list[
     rows.append([EXTRA_METRICS["cells_bounded_nonempty"], _number(ours.get("cells_bounded_nonempty")), NONE])
     rejected = f"{_number(ours.get('rejected_total'))} / {_number(ours.get('rejected_mean'), 2)}"
     rows.append(["Candidates rejected (total / per pair)", rejected, NONE])
+    rows.append(["A candidate passed every check (share of pairs)", _number(ours.get("passed")), NONE])
+    rows.append(["Seconds per pair (mean)", _number(ours.get("seconds_mean"), 1), NONE])
     if ours.get("text_following_pairs"):
         score = f"{_number(ours.get('text_following'))} (of {ours['text_following_pairs']})"
         rows.append([EXTRA_METRICS["text_following"], score, NONE])

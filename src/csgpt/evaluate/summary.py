@@ -52,6 +52,8 @@ def _table1(records: Sequence[Record]) -> tuple[dict[str, Any], dict[str, int]]:
     table["cells_bounded_nonempty"] = _share(
         sum(r["bounded_nonempty_cells"] for r in checked), sum(r["generated_cells"] for r in checked)
     )
+    table["passed"], table["passed_pairs"] = _mean(r.get("passed") for r in records)
+    table["seconds_mean"] = _mean(r.get("seconds") for r in records)[0]
     rejected = [r["rejected"] for r in records if r.get("rejected") is not None]
     table["rejected_total"] = sum(rejected) if rejected else None
     table["rejected_mean"] = _mean(rejected)[0]

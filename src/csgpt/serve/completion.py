@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from csgpt.errors import CsgptError
-from csgpt.script import Script, read_completion, read_script
+from csgpt.script import Script
 from csgpt.serve.jobs import Report
 
 __all__ = ["CompletionOutcome", "CompletionSettings", "Completer"]
@@ -152,7 +152,7 @@ class Completer:
             progress=say,
         )
         self._used = True
-        context = read_script(result.input_script, "<input>")
+        context = result.input  # read from input_script by the completion: its names are the script's
         candidates = tuple(
             {
                 "passed": bool(c.passed),
@@ -165,7 +165,7 @@ class Completer:
         if result.best is None:
             return CompletionOutcome(context, None, None, None, {}, candidates, result.why_none())
         completion_text = result.completion_script()
-        completion = read_completion(completion_text, context, "<completion>")
+        completion = result.best.script  # the candidate as the checks read it
         return CompletionOutcome(
             context,
             completion,
