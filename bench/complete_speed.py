@@ -1,9 +1,10 @@
 """Completion speed: latency p50/p90, candidates per second, and what the grammar costs.
 
 For each of ``--pairs`` inputs of a dataset's test split, ``csgpt.complete.complete`` runs as the
-product runs it (grammar, ``--retries`` rounds of sampling again when no candidate passes): its
-wall time (sampling and checks) is the latency. Then twice more with one round each, the same
-model, seed and settings, under the grammar and without it; the grammar's cost is the
+product runs it (grammar, each cell checked as it is written and drawn again when rejected, up to
+``--redraws``): its wall time (sampling and checks) is the latency. Then twice more sampling whole
+candidates (one batch, as the paper samples), the same model, seed and settings, under the grammar
+and without it; the grammar's cost is the
 ratio of sampling seconds per decoding step of the batch (a step makes one token of every
 candidate still running), constrained over unconstrained, taken pair by pair (the two runs of a
 pair are made one after the other, so machine noise weighs on both) and summarised by its median
@@ -30,7 +31,7 @@ def quantile(values: list[float], q: float) -> float:
 
 
 def timed(
-    source: str, model: Any, constrained: bool, args: argparse.Namespace, retries: int
+    source: str, model: Any, constrained: bool, args: argparse.Namespace, stepwise: bool
 ) -> tuple[float, float, int, Any]:
     """Wall seconds of the completion, seconds of its sampling, its decoding steps, and the result.
 
@@ -47,7 +48,8 @@ def timed(
         temperature=args.temperature,
         seed=args.seed,
         constrained=constrained,
-        retries=retries,
+        stepwise=stepwise,
+        redraws=args.redraws,
     )
     wall = time.perf_counter() - t
     return wall, result.timings["sampling"], max(c.tokens for c in result.candidates), result
@@ -62,7 +64,7 @@ def main() -> None:
     parser.add_argument("--max-new-tokens", type=int, default=768)
     parser.add_argument("--temperature", type=float, default=0.8)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--retries", type=int, default=2, help="rounds of sampling again (latency runs only)")
+    parser.add_argument("--redraws", type=int, default=16, help="cells a candidate may draw again (latency runs)")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--json", help="also write the numbers here")
     args = parser.parse_args()
@@ -77,12 +79,12 @@ def main() -> None:
     rows = list(iter_rows(Path(args.data), "test"))
     step = max(1, len(rows) // args.pairs)
     rows = rows[::step][: args.pairs]
-    timed(rows[0]["input"], model, True, args, 0)  # warm-up: first-call costs stay out of the numbers
+    timed(rows[0]["input"], model, True, args, False)  # warm-up: first-call costs stay out of the numbers
     latency, ratios, per_second, passed = [], [], [], 0
     for i, row in enumerate(rows):
-        wall, _, _, result = timed(row["input"], model, True, args, args.retries)
-        _, sampling, tokens, _ = timed(row["input"], model, True, args, 0)
-        _, free_sampling, free_tokens, _ = timed(row["input"], model, False, args, 0)
+        wall, _, _, result = timed(row["input"], model, True, args, True)
+        _, sampling, tokens, _ = timed(row["input"], model, True, args, False)
+        _, free_sampling, free_tokens, _ = timed(row["input"], model, False, args, False)
         latency.append(wall)
         per_second.append(len(result.candidates) / wall)
         ratios.append((sampling / tokens) / (free_sampling / free_tokens))
@@ -93,7 +95,7 @@ def main() -> None:
         "pairs": len(rows),
         "num_candidates": args.num_candidates,
         "threads": args.threads,
-        "retries": args.retries,
+        "redraws": args.redraws,
         "latency_p50_s": quantile(latency, 0.5),
         "latency_p90_s": quantile(latency, 0.9),
         "candidates_per_second": statistics.median(per_second),

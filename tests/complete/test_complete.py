@@ -3,7 +3,7 @@ import json
 import pytest
 
 from csgpt.cli import main
-from csgpt.complete import Completion, GrammarLimits, complete, judge, load_model
+from csgpt.complete import Completion, GrammarLimits, complete, load_model
 from csgpt.errors import CsgptError, ScriptError
 from csgpt.examples import EXAMPLES
 from csgpt.script import read_completion, write_script
@@ -20,7 +20,7 @@ def source():
 
 
 def test_every_candidate_under_the_grammar_parses(model, source):
-    result = complete(source, model=model, num_candidates=6, max_new_tokens=400, limits=SHORT, seed=3, retries=0)
+    result = complete(source, model=model, num_candidates=6, max_new_tokens=400, limits=SHORT, seed=3, stepwise=False)
     assert isinstance(result, Completion) and len(result.candidates) == 6
     for c in result.candidates:
         assert c.verdict.checks["parses"], c.problems  # syntax cannot fail
@@ -32,19 +32,21 @@ def test_every_candidate_under_the_grammar_parses(model, source):
 
 
 def test_without_the_grammar_an_undertrained_model_writes_broken_scripts(model, source):
-    result = complete(source, model=model, num_candidates=6, max_new_tokens=60, constrained=False, seed=3, retries=0)
+    result = complete(
+        source, model=model, num_candidates=6, max_new_tokens=60, constrained=False, seed=3, stepwise=False
+    )
     assert not all(c.verdict.checks["parses"] for c in result.candidates)
     assert result.best is None and "none of the 6 candidates" in result.why_none()
 
 
-def test_failed_candidates_are_sampled_again_from_their_sound_cells(model, source):
-    result = complete(source, model=model, num_candidates=4, max_new_tokens=120, seed=1, retries=2)
-    rounds = len(result.candidates) // 4
-    assert len(result.candidates) % 4 == 0 and 1 <= rounds <= 3
-    assert rounds == 1 or not any(c.passed for c in result.candidates[:4])  # a round runs only when all failed
+def test_cells_checked_as_written_give_candidates_that_pass_when_they_end(model, source):
+    result = complete(source, model=model, num_candidates=4, max_new_tokens=160, limits=SHORT, seed=1, redraws=3)
+    assert len(result.candidates) == 4 and result.settings["stepwise"]
     for c in result.candidates:
-        if c.script is not None:  # every finished continuation is still a whole completion of the input
+        assert 0 <= c.redraws <= 4
+        if c.script is not None:  # what a candidate wrote is a whole completion of the input
             assert read_completion(c.text, result.input).cells == c.script.cells
+    assert result.redraws == sum(c.redraws for c in result.candidates)
 
 
 def test_the_seed_makes_it_reproducible(model, source):
@@ -115,25 +117,3 @@ def test_cli_bad_input_exits_2(model_dir, source, tmp_path, capsys):
     status = main(["complete", str(script), "-o", str(tmp_path / "o"), "--model", str(model_dir), "--reuse", "S42"])
     assert status == 2 and "S42" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
-
-
-def test_a_restart_keeps_the_sound_cells_and_drops_the_rest(model):
-    from csgpt.complete.complete import _restart
-    from csgpt.complete.sampling import Sample
-    from csgpt.script import read_script
-
-    cells = EXAMPLES["boss_plate"]().cells
-    text, output = write_pair(cells[:1], cells[1:])
-    context = read_script(text)
-    n = len(context.names)
-    bad = f"S{n + 9} = openmc.ZPlane(z0=900.0)\nC9 = openmc.Cell(region=+S{n + 9})\n"
-    good_lines = output
-    ids = model.tokenizer(good_lines + bad, add_special_tokens=False)["input_ids"]
-    pieces = tuple(model.tokenizer.decode([t]) for t in ids)
-    sample = Sample(tuple(ids), pieces, (-1.0,) * len(ids), -0.5, True)
-    assert sample.text == good_lines + bad and sample.log_prob == -len(ids) - 0.5
-    restart = _restart(sample, judge(sample.text, context, context.reuse), context, context.reuse)
-    assert restart.text == good_lines and not restart.finished  # every true cell kept, the bad one gone
-    assert restart.log_prob == -len(model.tokenizer(good_lines, add_special_tokens=False)["input_ids"])
-    short = Sample(tuple(ids[:3]), pieces[:3], (-1.0,) * 3, 0.0, False)
-    assert _restart(short, judge(short.text, context, (), finished=False), context, ()).ids == ()

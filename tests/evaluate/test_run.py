@@ -11,7 +11,7 @@ pytest.importorskip("xgrammar")
 
 from csgpt.evaluate.run import RECORDS, EvaluateOptions, evaluate  # noqa: E402
 
-FAST = EvaluateOptions(limit=3, num_candidates=2, max_new_tokens=48, retries=0)
+FAST = EvaluateOptions(limit=3, num_candidates=2, max_new_tokens=48, redraws=0)
 
 
 @pytest.fixture(scope="module")

@@ -26,7 +26,15 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--max-new-tokens", type=int, default=768, help="most tokens per candidate")
     p.add_argument("--seed", type=int, default=0, help="seed of the sampling")
     p.add_argument(
-        "--retries", type=int, default=2, help="when none passes, rounds of sampling again from each one's sound cells"
+        "--redraws",
+        type=int,
+        default=16,
+        help="cells a candidate may draw again after the checks reject them as written",
+    )
+    p.add_argument(
+        "--whole",
+        action="store_true",
+        help="sample whole candidates and check them when they end, as the paper does (no checks as cells are written)",
     )
     p.add_argument("--no-render", action="store_true", help="skip part.png")
     p.add_argument("--no-step", action="store_true", help="skip part.step")
@@ -46,12 +54,13 @@ def run(args: argparse.Namespace) -> int:
         temperature=args.temperature,
         max_new_tokens=args.max_new_tokens,
         seed=args.seed,
-        retries=args.retries,
+        stepwise=not args.whole,
+        redraws=args.redraws,
         progress=lambda line: print(f"... {line}", file=sys.stderr),
     )
     print(
-        f"sampled {len(result.candidates)} candidates in {result.seconds:.2f} s; "
-        f"{result.rejected} rejected by the checks"
+        f"sampled {len(result.candidates)} candidates in {result.seconds:.2f} s "
+        f"({result.redraws} cells drawn again as they were written); {result.rejected} rejected by the checks"
     )
     for i, c in enumerate(result.candidates):
         mark = "*" if c is result.best else " "

@@ -31,7 +31,10 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--num-candidates", type=int, default=d.num_candidates, help="candidates per completion")
     p.add_argument("--temperature", type=float, default=d.temperature, help="sampling temperature")
     p.add_argument("--max-new-tokens", type=int, default=d.max_new_tokens, help="most tokens per candidate")
-    p.add_argument("--retries", type=int, default=d.retries, help="rounds of sampling again when no candidate passes")
+    p.add_argument(
+        "--redraws", type=int, default=d.redraws, help="cells a candidate may draw again (see csgpt complete)"
+    )
+    p.add_argument("--whole", action="store_true", help="whole candidates checked when they end, as the paper samples")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
 
@@ -41,7 +44,14 @@ def run(args: argparse.Namespace) -> int:
     from csgpt.evaluate.run import EvaluateOptions, evaluate
 
     options = EvaluateOptions(
-        args.split, args.limit, args.seed, args.num_candidates, args.temperature, args.max_new_tokens, args.retries
+        args.split,
+        args.limit,
+        args.seed,
+        args.num_candidates,
+        args.temperature,
+        args.max_new_tokens,
+        stepwise=not args.whole,
+        redraws=args.redraws,
     )
     models: list[tuple[str, str | None]] = [("no_text" if args.text_model else "model", args.model)]
     if args.text_model:

@@ -18,6 +18,7 @@ from typing import Any
 from csgpt.complete.grammar import GrammarLimits
 from csgpt.complete.model import LoadedModel, load_model
 from csgpt.complete.sampling import Sample, sample_completions
+from csgpt.complete.stepwise import grow_candidates
 from csgpt.complete.verdict import CHECKS, Verdict, judge
 from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import Surface
@@ -29,7 +30,6 @@ __all__ = ["STEP_SUFFIXES", "Candidate", "Completion", "complete", "read_input"]
 
 STEP_SUFFIXES = (".step", ".stp")
 DEFAULT_LIMITS = GrammarLimits()
-RETRY_SEED_STEP = 7919  # each round's seed: seed + step * round
 FAILURES = {
     "parses": "did not parse or did not end",
     "cells_valid": "unbounded or empty cells",
@@ -49,12 +49,14 @@ class Candidate:
         log_prob: the model's log-probability of it (sum over its tokens).
         tokens: its length in tokens.
         verdict: the checks' findings.
+        redraws: how many of its cells were rejected as they were written and drawn again.
     """
 
     text: str
     log_prob: float
     tokens: int
     verdict: Verdict
+    redraws: int = 0
 
     @property
     def passed(self) -> bool:
@@ -82,7 +84,8 @@ class Completion:
         best: the most likely candidate that passed every check, or None.
         seconds: wall time of model loading excluded, sampling and checks included.
         settings: the decoding settings and the model folder.
-        timings: seconds of each stage (``sampling``, ``checks``).
+        timings: seconds of each stage (``sampling``, with the checks of each cell as it is
+            written; ``checks``, those of the whole candidates).
     """
 
     input: Script
@@ -104,6 +107,11 @@ class Completion:
     def rejected(self) -> int:
         """How many candidates the checks rejected."""
         return sum(not c.passed for c in self.candidates)
+
+    @property
+    def redraws(self) -> int:
+        """How many cells, over all candidates, were rejected as they were written and drawn again."""
+        return sum(c.redraws for c in self.candidates)
 
     @property
     def most_likely(self) -> Candidate | None:
@@ -220,7 +228,8 @@ def complete(
     max_new_tokens: int = 768,
     seed: int = 0,
     constrained: bool = True,
-    retries: int = 2,
+    stepwise: bool = True,
+    redraws: int = 16,
     limits: GrammarLimits = DEFAULT_LIMITS,
     progress: Callable[[str], None] | None = None,
 ) -> Completion:
@@ -237,8 +246,10 @@ def complete(
         max_new_tokens: the most tokens per candidate.
         seed: seed of the sampling: the same seed, input and model give the same candidates.
         constrained: decode under the script grammar (False only to measure what it buys).
-        retries: when no candidate passes, rounds of sampling again, each failed candidate from
-            its last sound cell (0: the k candidates alone, as the paper samples).
+        stepwise: check each cell as it is written and draw a rejected one again, and let no
+            candidate end before it uses every reuse surface (:mod:`csgpt.complete.stepwise`);
+            False: whole candidates, checked when they end, as the paper samples.
+        redraws: with ``stepwise``, how many rejected cells a candidate may draw again.
         limits: the grammar's bounds on one completion.
         progress: called with a short line at each stage.
 
@@ -248,6 +259,8 @@ def complete(
     """
     from csgpt.train.prompts import encode_prompt
 
+    if redraws < 0:
+        raise CsgptError("redraws must not be negative")
     say = progress or (lambda _: None)
     text = (text or "").strip() or None
     say("reading the input")
@@ -264,31 +277,41 @@ def complete(
     start = time.perf_counter()
     prompt_ids = encode_prompt(loaded.tokenizer, input_script, text)
     grammar = loaded.grammar(len(prompted.names), len(prompted.cells), limits) if constrained else None
-    timings = {"sampling": 0.0, "checks": 0.0}
-    candidates: list[Candidate] = []
-    prefixes: list[Sample] | None = None
-    for round in range(retries + 1):
-        say(f"sampling {len(prefixes) if prefixes else num_candidates} candidates (round {round + 1})")
-        t = time.perf_counter()
-        samples = sample_completions(
+    say(f"sampling {1 if temperature == 0 else num_candidates} candidates")
+    samples: list[tuple[Sample, bool, int]]  # a candidate, whether it is whole, its cells drawn again
+    if stepwise:
+        grown = grow_candidates(
+            loaded,
+            prompt_ids,
+            prompted,
+            surfaces,
+            num=num_candidates,
+            temperature=temperature,
+            max_new_tokens=max_new_tokens,
+            seed=seed,
+            grammar=grammar,
+            redraws=redraws,
+            progress=say,
+        )
+        samples = [(g.sample, g.whole, g.redraws) for g in grown]
+    else:
+        sampled = sample_completions(
             loaded,
             prompt_ids,
             num=num_candidates,
             temperature=temperature,
             max_new_tokens=max_new_tokens,
-            seed=seed + RETRY_SEED_STEP * round,
+            seed=seed,
             grammar=grammar,
-            prefixes=prefixes,
         )
-        say("checking the candidates")
-        t2 = time.perf_counter()
-        judged = [(s, judge(s.text, prompted, surfaces, s.finished)) for s in samples]
-        candidates += [Candidate(s.text, s.log_prob, s.tokens, v) for s, v in judged]
-        timings["sampling"] += t2 - t
-        timings["checks"] += time.perf_counter() - t2
-        if any(c.passed for c in candidates) or temperature == 0:
-            break
-        prefixes = [_restart(s, v, prompted, surfaces) for s, v in judged]
+        samples = [(s, s.finished, 0) for s in sampled]
+    say("checking the candidates")
+    checking = time.perf_counter()
+    candidates = [
+        Candidate(s.text, s.log_prob, s.tokens, judge(s.text, prompted, surfaces, whole), drawn_again)
+        for s, whole, drawn_again in samples
+    ]
+    timings = {"sampling": checking - start, "checks": time.perf_counter() - checking}
     passed = [c for c in candidates if c.passed]
     best = max(passed, key=lambda c: c.log_prob) if passed else None
     settings = {
@@ -298,27 +321,9 @@ def complete(
         "max_new_tokens": max_new_tokens,
         "seed": seed,
         "constrained": constrained,
-        "retries": retries,
+        "stepwise": stepwise,
+        "redraws": redraws,
     }
     return Completion(
         prompted, input_script, surfaces, text, tuple(candidates), best, time.perf_counter() - start, settings, timings
     )
-
-
-def _restart(sample: Sample, verdict: Verdict, context: Script, reuse: tuple[Surface, ...]) -> Sample:
-    """Where a failed sample is sampled again: after its last cell that is sound and not its last cell.
-
-    Its cells are kept from the first while each is bounded, non-empty and clear of the cells
-    before it, but never all of them (the last one goes, so that a completion that failed only for
-    reuse or connection is drawn on differently); the new draw starts after the kept cells' lines.
-    """
-    lines = sample.text.splitlines(keepends=True)
-    ends = [i + 1 for i, line in enumerate(lines) if line.startswith("C") and line.endswith("\n")]
-    keep = 0
-    if ends:
-        whole = "".join(lines[: ends[-1]])
-        # A finished sample ends with its last cell and was judged already; an unfinished one is judged up to it.
-        judged = verdict if verdict.script is not None and whole == sample.text else judge(whole, context, reuse)
-        keep = min(judged.sound_cells, len(ends) - 1)
-    cut = sample.cut(len("".join(lines[: ends[keep - 1]]))) if keep else None
-    return cut or Sample((), (), (), 0.0, False)

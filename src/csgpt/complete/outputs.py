@@ -34,6 +34,7 @@ def completion_report(result: Completion) -> dict[str, Any]:
                 "log_prob": round(c.log_prob, 4),
                 "tokens": c.tokens,
                 "passed": c.passed,
+                "redraws": c.redraws,
                 "checks": c.verdict.checks,
                 "problems": list(c.problems),
                 "text": c.text,

@@ -2,7 +2,9 @@
 
 A batch row may continue a prefix of an earlier sample (the completion so far, as token ids):
 its grammar matcher is first advanced over the prefix, so the row goes on exactly where the
-prefix stopped. Every token's log-probability is taken from the model's raw logits (before
+prefix stopped. A row may be stopped after the next cell line it writes (to check that cell
+before going on), and kept from ending (while its cells leave a reuse surface unused).
+Every token's log-probability is taken from the model's raw logits (before
 temperature and grammar mask), so candidates compare by how likely the model itself finds them,
 whatever the decoding settings.
 """
@@ -10,14 +12,14 @@ whatever the decoding settings.
 from __future__ import annotations
 
 import threading
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from csgpt.complete.model import LoadedModel
 from csgpt.errors import CsgptError
 
-__all__ = ["Sample", "sample_completions"]
+__all__ = ["CellGuard", "Sample", "sample_completions"]
 
 # generate() draws from torch's global generator: one sampling at a time keeps --seed meaningful.
 _SAMPLING = threading.Lock()
@@ -33,6 +35,7 @@ class Sample:
         log_probs: the model's log-probability of each token of ``ids``.
         end_log_prob: that of the end marker, when it ended.
         finished: whether it ended with the end marker within the token limit.
+        dead: whether a guard stopped it in a cell that could no longer become sound.
     """
 
     ids: tuple[int, ...]
@@ -40,6 +43,7 @@ class Sample:
     log_probs: tuple[float, ...]
     end_log_prob: float
     finished: bool
+    dead: bool = False
 
     @property
     def text(self) -> str:
@@ -65,29 +69,124 @@ class Sample:
         return Sample(self.ids, self.pieces, self.log_probs, 0.0, False) if total == chars else None
 
 
-class _Grammar:
-    """A logits processor that masks each row with its own grammar matcher (advanced over its prefix)."""
+CellGuard = Callable[[int, str], tuple[Sequence[int], bool]]
+"""Asked before each token of a cell line: ``guard(row, step)``, with ``step`` the row's text
+since its prefix. It answers the tokens the row may not write next, and whether the row is dead
+(its cell can no longer become sound). A row left with no token it may write is dead too; a
+dead row is stopped and comes back marked :attr:`Sample.dead`."""
 
-    def __init__(self, matchers: list[Any], vocab_size: int) -> None:
+
+class _Lines:
+    """Follows a row's text token by token and tells when a cell line has just ended.
+
+    The script format puts one statement on a line and a cell line starts with ``C``; the
+    pre-tokenizer splits the text after each newline, so a token never runs on past one. A row
+    starts at a line start: every prefix is empty or ends with a cell line.
+    """
+
+    def __init__(self) -> None:
+        self.at_start, self.in_cell = True, False
+
+    def cell_ended(self, piece: str) -> bool:
+        if self.at_start and piece:
+            self.in_cell, self.at_start = piece.startswith("C"), False
+        if "\n" not in piece:
+            return False
+        self.at_start = True
+        return self.in_cell
+
+
+class _Steps:
+    """A stopping criterion that follows each row's text and stops the row after its first cell line.
+
+    With a guard it also stops a row the guard found dead.
+    """
+
+    def __init__(self, tokenizer: Any, rows: int) -> None:
+        self.tokenizer = tokenizer
+        self.lines = [_Lines() for _ in range(rows)]
+        self.text = [""] * rows
+        self.length = [0] * rows  # tokens written up to the stop
+        self.stopped = [False] * rows
+        self.dead = [False] * rows
+
+    def __call__(self, input_ids: Any, scores: Any, **kwargs: Any) -> Any:
+        import torch
+
+        for i, lines in enumerate(self.lines):
+            if not self.stopped[i]:
+                piece = self.tokenizer.decode([int(input_ids[i, -1])], skip_special_tokens=False)
+                self.text[i] += piece
+                self.length[i] += 1
+                self.stopped[i] = lines.cell_ended(piece) or self.dead[i]
+        return torch.tensor(self.stopped, dtype=torch.bool, device=input_ids.device)
+
+    def in_cell(self, row: int) -> bool:
+        return not self.stopped[row] and self.lines[row].in_cell and not self.lines[row].at_start
+
+
+class _Masks:
+    """A logits processor: each row's grammar matcher (advanced over its prefix), and two rules.
+
+    Rows in ``endless`` may not end while they may write anything else. In a cell line, the
+    guard (if any) forbids tokens or finds the row dead; rows that ``steps`` stopped are left alone.
+    """
+
+    def __init__(
+        self,
+        matchers: list[Any] | None,
+        vocab_size: int,
+        eos: int,
+        endless: Sequence[bool],
+        steps: _Steps | None,
+        guard: CellGuard | None,
+    ) -> None:
         import xgrammar
 
         self.matchers = matchers
-        self.bitmask = xgrammar.allocate_token_bitmask(len(matchers), vocab_size)
+        self.bitmask = xgrammar.allocate_token_bitmask(len(endless), vocab_size) if matchers else None
+        self.eos, self.endless, self.steps, self.guard = eos, list(endless), steps, guard
         self.started = False
 
     def __call__(self, input_ids: Any, scores: Any) -> Any:
         import xgrammar
 
-        if self.started:
+        live = [not (self.steps and self.steps.stopped[i]) for i in range(len(self.endless))]
+        if self.matchers is not None and self.bitmask is not None:
             for i, matcher in enumerate(self.matchers):
-                if not matcher.is_terminated():
+                if self.started and live[i] and not matcher.is_terminated():
                     matcher.accept_token(int(input_ids[i, -1]))
+            for i, matcher in enumerate(self.matchers):
+                if live[i] and not matcher.is_terminated():  # a finished row keeps its last mask, which allows the end
+                    matcher.fill_next_token_bitmask(self.bitmask, i)
+            xgrammar.apply_token_bitmask_inplace(scores, self.bitmask.to(scores.device))
         self.started = True
-        for i, matcher in enumerate(self.matchers):
-            if not matcher.is_terminated():  # a finished row keeps its last mask, which allows the end marker
-                matcher.fill_next_token_bitmask(self.bitmask, i)
-        xgrammar.apply_token_bitmask_inplace(scores, self.bitmask.to(scores.device))
+        for i in range(len(self.endless)):
+            if live[i] and self.endless[i]:
+                _forbid(scores, i, [self.eos])
+            if live[i]:
+                self._guard_cell(i, scores)
         return scores
+
+    def _guard_cell(self, row: int, scores: Any) -> None:
+        steps = self.steps
+        if self.guard is None or steps is None or not steps.in_cell(row):
+            return
+        forbid, dead = self.guard(row, steps.text[row])
+        if forbid and not dead:
+            tokens = list(forbid)
+            allowed = scores[row] > float("-inf")
+            dead = int(allowed.sum()) == int(allowed[tokens].sum())
+            if not dead:  # a dead row is stopped after this token, whichever it is
+                scores[row, tokens] = float("-inf")
+        steps.dead[row] = dead
+
+
+def _forbid(scores: Any, row: int, tokens: list[int]) -> None:
+    """Mask ``tokens`` in ``row`` unless nothing else is allowed there."""
+    allowed = scores[row] > float("-inf")
+    if int(allowed.sum()) > int(allowed[tokens].sum()):
+        scores[row, tokens] = float("-inf")
 
 
 def _matchers(grammar: Any, prefixes: Sequence[Sample]) -> list[Any]:
@@ -121,6 +220,9 @@ def sample_completions(
     seed: int,
     grammar: Any | None,
     prefixes: Sequence[Sample] | None = None,
+    stop_after_cell: bool = False,
+    endless: Sequence[bool] | None = None,
+    guard: CellGuard | None = None,
 ) -> list[Sample]:
     """Sample completions of one prompt, from scratch or continuing prefixes.
 
@@ -134,7 +236,13 @@ def sample_completions(
         seed: seed of the sampling.
         grammar: a compiled grammar (:meth:`LoadedModel.grammar`), or None for unconstrained text.
         prefixes: unfinished samples to continue, one row each (their own tokens count against
-            ``max_new_tokens``).
+            ``max_new_tokens``); each is empty or ends with a cell line.
+        stop_after_cell: stop each row after the next cell line it writes (it comes back
+            unfinished, ending with that line) or when it ends.
+        endless: per row, whether it may not end yet (the end marker is masked while the row
+            may write anything else).
+        guard: with ``stop_after_cell``, asked before each token of a cell line (see
+            :data:`CellGuard`); a dead row comes back cut where it stopped.
 
     Raises:
         CsgptError: the prompt leaves no room in the model's context, or bad settings.
@@ -173,9 +281,16 @@ def sample_completions(
     }
     if not greedy:
         settings.update(temperature=temperature, top_k=0, top_p=1.0)
-    if grammar is not None:
-        vocab = loaded.model.config.vocab_size
-        settings["logits_processor"] = [_Grammar(_matchers(grammar, rows), vocab)]
+    steps = _Steps(tokenizer, len(rows)) if stop_after_cell else None
+    if steps is not None:
+        settings["stopping_criteria"] = [steps]
+    endless = list(endless) if endless is not None else [False] * len(rows)
+    if len(endless) != len(rows):
+        raise CsgptError("give one 'endless' flag per row")
+    if grammar is not None or any(endless) or (guard is not None and steps is not None):
+        matchers = _matchers(grammar, rows) if grammar is not None else None
+        masks = _Masks(matchers, loaded.model.config.vocab_size, eos, endless, steps, guard)
+        settings["logits_processor"] = [masks]
     with _SAMPLING, torch.inference_mode():
         torch.manual_seed(seed)
         out = model.generate(ids, attention_mask=mask, **settings)
@@ -183,7 +298,9 @@ def sample_completions(
     logits = torch.stack(out.logits, dim=1).float()  # raw: before temperature and grammar
     log_probs = torch.log_softmax(logits, dim=-1).gather(-1, new[:, : logits.shape[1], None])[..., 0]
     samples = []
-    for r, row, lp in zip(rows, new.tolist(), log_probs.tolist()):
+    for i, (r, row, lp) in enumerate(zip(rows, new.tolist(), log_probs.tolist())):
+        if steps is not None and steps.stopped[i]:  # what follows the stop is padding
+            row = row[: steps.length[i]]
         end = row.index(eos) if eos in row else None
         kept = row if end is None else row[:end]
         samples.append(
@@ -193,6 +310,7 @@ def sample_completions(
                 r.log_probs + tuple(lp[: len(kept)]),
                 lp[end] if end is not None else 0.0,
                 end is not None,
+                steps is not None and steps.dead[i],
             )
         )
     return samples

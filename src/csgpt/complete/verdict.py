@@ -7,15 +7,18 @@ contacts of positive area) to the input, and it uses every surface of the reuse 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from csgpt.csg import tolerances
+from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import Surface
 from csgpt.errors import CsgptError, ScriptError
 from csgpt.script import Script, read_completion
 
-__all__ = ["CHECKS", "Verdict", "judge"]
+__all__ = ["CHECKS", "CellFault", "Verdict", "cell_fault", "judge"]
 
 CHECKS = ("parses", "cells_valid", "overlap_free", "connected", "reuse_used")
 """What a candidate is checked for, in the order the checks run."""
@@ -29,14 +32,11 @@ class Verdict:
         script: the parsed completion, or None when it did not parse.
         checks: each check of :data:`CHECKS` that ran, and whether it passed.
         problems: why it failed, one sentence per failed check; empty when it passed.
-        sound_cells: how many of its first cells are each bounded, non-empty and clear of every
-            cell before them (where a resampling may start again).
     """
 
     script: Script | None
     checks: dict[str, bool] = field(default_factory=dict)
     problems: tuple[str, ...] = ()
-    sound_cells: int = 0
 
     @property
     def passed(self) -> bool:
@@ -71,7 +71,11 @@ def judge(text: str, context: Script, reuse: Sequence[Surface], finished: bool =
         report = check_cells(context.cells + script.cells)
     except CsgptError as e:
         return Verdict(script, {**checks, "cells_valid": False}, (f"its cells cannot be checked: {e}",))
-    bad = [f"C{n + i + 1}" for i in range(len(script.cells)) if not report.bounded[n + i] or report.volumes[n + i] <= 0]
+    bad = [
+        f"C{n + i + 1}"
+        for i in range(len(script.cells))
+        if not report.bounded[n + i] or report.volumes[n + i] <= tolerances.VOLUME
+    ]
     checks["cells_valid"] = not bad
     if bad:
         problems.append(f"cells {', '.join(bad)} are unbounded or empty")
@@ -89,9 +93,72 @@ def judge(text: str, context: Script, reuse: Sequence[Surface], finished: bool =
     checks["reuse_used"] = not unused
     if unused:
         problems.append(f"it does not use {', '.join(unused)} of the reuse line")
-    sound = 0
-    for i in range(n, n + len(script.cells)):
-        if not report.bounded[i] or report.volumes[i] <= 0 or any(b == i for _, b in report.overlaps):
-            break
-        sound += 1
-    return Verdict(script, checks, tuple(problems), sound)
+    return Verdict(script, checks, tuple(problems))
+
+
+@dataclass(frozen=True)
+class CellFault:
+    """What is wrong with a new cell next to the cells before it.
+
+    Attributes:
+        kind: ``unbounded``, ``empty``, ``overlap`` or ``apart`` (it touches none of them).
+        overlaps: the indices of the cells it overlaps.
+    """
+
+    kind: str
+    overlaps: tuple[int, ...] = ()
+
+    def __str__(self) -> str:
+        if self.kind == "overlap":
+            return f"the cell overlaps {', '.join(f'C{i + 1}' for i in self.overlaps)}"
+        return {
+            "unbounded": "the cell is unbounded",
+            "empty": "the cell is empty",
+            "apart": "the cell touches no cell before it",
+        }[self.kind]
+
+
+def cell_fault(cell: Cell, before: Sequence[Cell]) -> CellFault | None:
+    """What keeps a new cell from following the cells ``before`` it, or None when it can.
+
+    It can when it is bounded and non-empty, overlaps none of them, and shares a boundary patch
+    of positive area with at least one: the checks of :func:`judge`, made as each cell is written.
+    """
+    if not (cell.is_axis_aligned and all(c.is_axis_aligned for c in before)):
+        return _kernel_fault(cell, before)
+    from csgpt.csg.aligned import align
+    from csgpt.csg.contact import boxes_touch, contact_area
+    from csgpt.csg.volume import cell_volume, is_bounded, overlap_volume
+
+    if not is_bounded(cell):
+        return CellFault("unbounded")
+    if cell_volume(cell) <= tolerances.VOLUME:
+        return CellFault("empty")
+    box, overlaps, touches = align(cell), [], False
+    for i, other in enumerate(before):
+        if not boxes_touch(box, align(other)):
+            continue
+        if overlap_volume(cell, other) > tolerances.VOLUME:
+            overlaps.append(i)
+        elif not touches:
+            touches = contact_area(cell, other) > tolerances.AREA
+    return _fault(True, math.nan, overlaps, touches)
+
+
+def _kernel_fault(cell: Cell, before: Sequence[Cell]) -> CellFault | None:
+    from csgpt.convert.verify import check_cells
+
+    report = check_cells([*before, cell])
+    n = len(before)
+    overlaps = [i for i, j in report.overlaps if j == n]
+    return _fault(report.bounded[n], report.volumes[n], overlaps, any(j == n for _, j in report.contacts))
+
+
+def _fault(bounded: bool, volume: float, overlaps: Sequence[int], touches: bool) -> CellFault | None:
+    if not bounded:
+        return CellFault("unbounded")
+    if volume <= tolerances.VOLUME:  # NaN (not measured here) passes
+        return CellFault("empty")
+    if overlaps:
+        return CellFault("overlap", tuple(overlaps))
+    return None if touches else CellFault("apart")

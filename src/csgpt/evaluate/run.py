@@ -36,13 +36,16 @@ class EvaluateOptions:
     num_candidates: int = 8
     temperature: float = 0.8
     max_new_tokens: int = 768
-    retries: int = 2
+    stepwise: bool = True
+    redraws: int = 16
 
     def check(self) -> None:
         if self.limit is not None and self.limit < 1:
             raise CsgptError("--limit must be at least 1")
-        if self.num_candidates < 1 or self.max_new_tokens < 1 or self.temperature < 0 or self.retries < 0:
-            raise CsgptError("--num-candidates and --max-new-tokens must be at least 1, --temperature at least 0")
+        if self.num_candidates < 1 or self.max_new_tokens < 1 or self.temperature < 0 or self.redraws < 0:
+            raise CsgptError(
+                "--num-candidates and --max-new-tokens must be at least 1, --temperature and --redraws at least 0"
+            )
 
 
 def select_rows(data_dir: Path, options: EvaluateOptions) -> list[tuple[int, dict[str, Any]]]:
@@ -123,7 +126,8 @@ def _measure(row: dict[str, Any], index: int, tag: str, loaded: Any, options: Ev
         temperature=options.temperature,
         max_new_tokens=options.max_new_tokens,
         seed=options.seed + index,
-        retries=options.retries,
+        stepwise=options.stepwise,
+        redraws=options.redraws,
     )
     chosen = result.most_likely
     generated = chosen.text if chosen is not None else None
@@ -210,7 +214,8 @@ def evaluate(
             "num_candidates": options.num_candidates,
             "temperature": options.temperature,
             "max_new_tokens": options.max_new_tokens,
-            "retries": options.retries,
+            "stepwise": options.stepwise,
+            "redraws": options.redraws,
             "seed": f"{options.seed} + pair index",
         },
         "completion seconds (all records)": round(seconds, 1),

@@ -228,8 +228,13 @@ def read_script_file(path: str | Path, limits: Limits = Limits()) -> Script:
     return read_script(text, str(p), limits)
 
 
-def read_completion(text: str, context: Script, source: str = "<completion>", limits: Limits = Limits()) -> Script:
+def read_completion(
+    text: str, context: Script, source: str = "<completion>", limits: Limits = Limits(), *, begun: bool = False
+) -> Script:
     """Read a completion that continues ``context``: it may use the context's surface names.
+
+    Args:
+        begun: read the beginning of a completion, which may have no cell yet.
 
     Returns:
         A script holding only the completion's cells; ``names`` holds every surface name in
@@ -242,6 +247,6 @@ def read_completion(text: str, context: Script, source: str = "<completion>", li
     reader = _Reader(source, limits, dict(context.names), len(context.cells))
     for stmt in module.body:
         reader.statement(stmt, allow_import=False)
-    if not reader.cells:
+    if not reader.cells and not begun:
         raise ScriptError("the completion defines no cell", 1, 1, source)
     return Script(tuple(reader.cells), (), None, MappingProxyType(reader.surfaces))

@@ -1,0 +1,251 @@
+"""Sampling candidates cell by cell, each cell checked as soon as it is written.
+
+The paper samples whole completions and keeps those that pass the checks; with a small model
+most candidates fail for one bad cell. Here every candidate is grown one step at a time (the
+surfaces it defines and the cell that follows them): the step's cell must be bounded and
+non-empty, clear of every cell before it and touching one of them (as every cell of a
+training ordering touches one placed before it, see :mod:`csgpt.dataset.orderings`). A step
+that fails is drawn again from where the candidate stood; a candidate may not end while it
+leaves a reuse surface unused. So a candidate that ends has passed every check by
+construction; one that used up its redraws comes back as written up to its last rejected
+cell, one that used up its tokens as far as it got.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from csgpt.complete.model import LoadedModel
+from csgpt.complete.sampling import Sample, sample_completions
+from csgpt.complete.verdict import cell_fault
+from csgpt.csg.aligned import axis_box
+from csgpt.csg.cells import Cell, Halfspace, Sense
+from csgpt.csg.shapes import box
+from csgpt.csg.surfaces import Surface
+from csgpt.csg.volume import is_empty
+from csgpt.errors import ScriptError
+from csgpt.script import Script, read_completion
+
+__all__ = ["Grown", "grow_candidates"]
+
+ROUND_SEED_STEP = 7919  # each round's seed: seed + step * round
+WORLD = box((-1e6,) * 3, (1e6,) * 3)  # mm; holds every surface a completion can write (five integer digits)
+
+
+@dataclass
+class Grown:
+    """One candidate grown cell by cell.
+
+    Attributes:
+        sample: its text so far (or in full, when ``sample.finished``).
+        redraws: how many of its steps the checks rejected and were drawn again.
+        gave_up: why it stopped without ending, if it did (``sample`` then ends with the rejected
+            step, or where the token limit cut it).
+    """
+
+    sample: Sample
+    redraws: int = 0
+    gave_up: str | None = None
+
+    @property
+    def growing(self) -> bool:
+        return not self.sample.finished and self.gave_up is None
+
+    @property
+    def whole(self) -> bool:
+        """Whether its text is a whole completion: ended by the model, or stopped after a cell line."""
+        return self.sample.finished or _ends_with_cell(self.sample.text)
+
+
+def _step_problem(text: str, context: Script) -> tuple[str | None, Script | None]:
+    """Why the last cell of ``text`` (a completion of ``context`` ending with a cell line) is unsound, or None."""
+    try:
+        script = read_completion(text, context)
+    except ScriptError as e:
+        return f"it does not parse: {e.reason}", None
+    *before, cell = context.cells + script.cells
+    fault = cell_fault(cell, before)
+    return (str(fault) if fault else None), script
+
+
+_CELL_LINE = re.compile(r"C\d+ = openmc\.Cell\(region=(?P<refs>(?:[+-]S\d+ & )*)(?P<sign>[+-])S(?P<digits>\d*)")
+_REF = re.compile(r"([+-])S(\d+)")
+
+
+class _CellTokens:
+    """The tokens a guard steers with: single digits, and the tokens that end a reference."""
+
+    def __init__(self, tokenizer: Any) -> None:
+        pieces = {t: tokenizer.decode([t]) for t in range(len(tokenizer))}
+        self.digits = {p: t for t, p in pieces.items() if len(p) == 1 and p.isdigit()}
+        self.closers = [t for t, p in pieces.items() if p.startswith(")")]
+        self.enders = self.closers + [t for t, p in pieces.items() if p.startswith(" &")]
+
+
+class _Guard:
+    """The guard of the cells being written (:data:`csgpt.complete.sampling.CellGuard`).
+
+    Where a cell line stands at a reference (``+S`` or ``-S`` and the digits so far), it forbids
+    the digits that lead only to surfaces whose half-space would leave the cell's bounding box
+    empty, and ending the reference there when that surface would. Where the cell could close,
+    it forbids closing while the cell is unbounded (but not empty within :data:`WORLD`) or
+    overlaps a cell before it, since more half-spaces may still bound it or cut the overlap
+    away; and it forbids ending the reference at all when the cell would then be empty or,
+    bounded and clear, touch no cell before it, since more half-spaces only make a cell smaller.
+    """
+
+    def __init__(
+        self,
+        tokens: _CellTokens,
+        context: Script,
+        prefixes: Sequence[str],
+        before: Sequence[tuple[Cell, ...]],
+    ) -> None:
+        self.tokens, self.context, self.prefixes, self.before = tokens, context, prefixes, before
+        self._names: dict[tuple[int, str], dict[str, Surface]] = {}
+
+    def names(self, row: int, head: str) -> dict[str, Surface]:
+        """The surfaces in scope after the step's whole lines, by number."""
+        key = (row, head)
+        if key not in self._names:
+            try:
+                names = read_completion(self.prefixes[row] + head, self.context, begun=True).names
+            except ScriptError:
+                names = {}
+            self._names[key] = {n[1:]: s for n, s in names.items()}
+        return self._names[key]
+
+    def __call__(self, row: int, step: str) -> tuple[list[int], bool]:
+        head, _, line = step.rpartition("\n")
+        at = _CELL_LINE.fullmatch(line)
+        if at is None:
+            return [], False
+        names = self.names(row, head + "\n" if head else "")
+        try:
+            written = [Halfspace(names[n], _sense(sign)) for sign, n in _REF.findall(at["refs"])]
+        except KeyError:
+            return [], False
+        sense = _sense(at["sign"])
+        digits = at["digits"]
+        live = {n for n, s in names.items() if not _box_empty((*written, Halfspace(s, sense)))}
+        forbid = [t for d, t in self.tokens.digits.items() if not any(n.startswith(digits + d) for n in live)]
+        if digits in names:
+            forbid += self._ending(row, (*written, Halfspace(names[digits], sense)), digits in live)
+        return forbid, False
+
+    def _ending(self, row: int, halfspaces: tuple[Halfspace, ...], live: bool) -> list[int]:
+        """The tokens to forbid that would end the reference just written: none, the closers, or all."""
+        if not live:
+            return self.tokens.enders
+        cell = Cell(halfspaces)
+        fault = cell_fault(cell, self.before[row])
+        if fault is None:
+            return []
+        if fault.kind == "overlap" or (fault.kind == "unbounded" and not _empty_in_world(cell)):
+            return self.tokens.closers
+        return self.tokens.enders
+
+
+def _sense(sign: str) -> Sense:
+    return 1 if sign == "+" else -1
+
+
+def _box_empty(halfspaces: tuple[Halfspace, ...]) -> bool:
+    """Whether the bounding box of the planes and inside cylinders of these half-spaces is empty."""
+    cell = Cell(halfspaces)
+    return cell.is_axis_aligned and any(hi - lo <= 0 for lo, hi in axis_box(cell))
+
+
+def _empty_in_world(cell: Cell) -> bool:
+    return cell.is_axis_aligned and is_empty(cell & WORLD)
+
+
+def _uses_all(cells: Sequence[Cell], reuse: Sequence[Surface]) -> bool:
+    used = {s for c in cells for s in c.surfaces}
+    return all(s in used for s in reuse)
+
+
+def grow_candidates(
+    loaded: LoadedModel,
+    prompt_ids: Sequence[int],
+    context: Script,
+    reuse: Sequence[Surface],
+    *,
+    num: int,
+    temperature: float,
+    max_new_tokens: int,
+    seed: int,
+    grammar: object | None,
+    redraws: int,
+    progress: Callable[[str], None] | None = None,
+) -> list[Grown]:
+    """Grow ``num`` candidates (one, greedy, at temperature 0) cell by cell.
+
+    Args:
+        loaded: the model.
+        prompt_ids: the prompt's ids.
+        context: the input part, as prompted.
+        reuse: the surfaces a candidate must use before it may end.
+        num: candidates.
+        temperature: sampling temperature (0: greedy; a rejected greedy step is not drawn again).
+        max_new_tokens: the most tokens of a candidate.
+        seed: seed of the sampling.
+        grammar: a compiled grammar, or None.
+        redraws: how many rejected steps a candidate may draw again before it gives up.
+        progress: called with a short line each round.
+    """
+    say = progress or (lambda _: None)
+    tokens = _CellTokens(loaded.tokenizer)
+    rows = [Grown(Sample((), (), (), 0.0, False)) for _ in range(1 if temperature == 0 else num)]
+    written: list[tuple[Cell, ...]] = [()] * len(rows)  # each candidate's cells so far
+    round = 0
+    while any(r.growing for r in rows):
+        growing = [i for i, r in enumerate(rows) if r.growing]
+        say(f"round {round + 1}: {len(growing)} candidates growing")
+        guard = _Guard(
+            tokens,
+            context,
+            [rows[i].sample.text for i in growing],
+            [context.cells + written[i] for i in growing],
+        )
+        samples = sample_completions(
+            loaded,
+            prompt_ids,
+            num=len(growing),
+            temperature=temperature,
+            max_new_tokens=max_new_tokens,
+            seed=seed + ROUND_SEED_STEP * round,
+            grammar=grammar,
+            prefixes=[rows[i].sample for i in growing],
+            stop_after_cell=True,
+            endless=[not _uses_all(written[i], reuse) for i in growing],
+            guard=guard,
+        )
+        round += 1
+        for i, sample in zip(growing, samples):
+            row = rows[i]
+            if sample.dead:
+                problem: str | None = "its cell could no longer become sound"
+                script = None
+            elif sample.finished:
+                row.sample = sample
+                continue
+            elif not _ends_with_cell(sample.text) or len(sample.ids) == len(row.sample.ids):
+                row.gave_up, row.sample = "it did not end within the token limit", sample
+                continue
+            else:
+                problem, script = _step_problem(sample.text, context)
+            if problem is None and script is not None:
+                row.sample, written[i] = sample, script.cells
+                continue
+            row.redraws += 1
+            if row.redraws > redraws or temperature == 0:
+                row.gave_up, row.sample = f"{row.redraws} cells rejected, the last because {problem}", sample
+    return rows
+
+
+def _ends_with_cell(text: str) -> bool:
+    return text.endswith("\n") and text.splitlines()[-1].startswith("C")

@@ -1,0 +1,87 @@
+"""Growing candidates cell by cell: the guard's masks on a part built by hand, and what growth returns."""
+
+import pytest
+
+from csgpt.complete.stepwise import _CellTokens, _Guard, grow_candidates
+from csgpt.complete.verdict import judge
+from csgpt.script import read_script
+
+PLATE = """# reuse: S6
+import openmc
+S1 = openmc.XPlane(x0=0.0)
+S2 = openmc.XPlane(x0=10.0)
+S3 = openmc.YPlane(y0=0.0)
+S4 = openmc.YPlane(y0=10.0)
+S5 = openmc.ZPlane(z0=0.0)
+S6 = openmc.ZPlane(z0=5.0)
+C1 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S5 & -S6)
+"""
+NEW = "S7 = openmc.ZPlane(z0=8.0)\nS8 = openmc.ZPlane(z0=9.0)\n"
+
+
+@pytest.fixture(scope="module")
+def guard(model):
+    context = read_script(PLATE)
+    tokens = _CellTokens(model.tokenizer)
+    return _Guard(tokens, context, [""], [context.cells]), tokens
+
+
+def forbidden(guard, step):
+    g, tokens = guard
+    forbid, dead = g(0, step)
+    assert not dead
+    digits = {d for d, t in tokens.digits.items() if t in forbid}
+    return digits, set(tokens.closers) <= set(forbid), set(tokens.enders) <= set(forbid)
+
+
+def test_digits_that_lead_only_to_an_empty_cell_are_forbidden(guard):
+    digits, _, _ = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S2 & -S")
+    assert digits >= {"1", "2"}  # x > 10 and x < 0, or x < 10: nothing
+    assert "3" not in digits and "7" not in digits and "0" in digits  # y < 0 is not empty yet; no S0..
+    digits, _, _ = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S7 & -S")
+    assert "5" in digits and "6" in digits and "8" not in digits
+
+
+def test_an_unbounded_or_overlapping_cell_may_not_close_yet(guard):
+    _, closers, enders = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S6 & -S7 & +S1 & -S2 & +S3")
+    assert closers and not enders  # unbounded in y: go on
+    _, closers, enders = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S5 & -S7 & +S1 & -S2 & +S3 & -S4")
+    assert closers and not enders  # overlaps C1: more half-spaces may cut it away
+
+
+def test_a_sound_cell_may_close_and_a_cell_apart_may_not_be_finished(guard):
+    _, closers, enders = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S6 & -S7 & +S1 & -S2 & +S3 & -S4")
+    assert not closers and not enders
+    _, closers, enders = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S7 & -S8 & +S1 & -S2 & +S3 & -S4")
+    assert enders  # bounded, clear and touching nothing: smaller cells never touch
+    assert forbidden(guard, "S7 = openmc.ZPlane(z0=8.0)\n") == (set(), False, False)  # not in a cell line
+
+
+@pytest.mark.parametrize("constrained", [True, False])
+def test_grown_candidates_that_end_pass_every_check(model, constrained):
+    from csgpt.complete import GrammarLimits
+    from csgpt.train.prompts import encode_prompt
+
+    context = read_script(PLATE)
+    prompt = encode_prompt(model.tokenizer, PLATE, None)
+    limits = GrammarLimits(max_new_surfaces=4, max_cells=2, max_halfspaces=8, integer_digits=2)
+    grammar = model.grammar(len(context.names), len(context.cells), limits) if constrained else None
+    grown = grow_candidates(
+        model,
+        prompt,
+        context,
+        context.reuse,
+        num=3,
+        temperature=1.0,
+        max_new_tokens=120,
+        seed=0,
+        grammar=grammar,
+        redraws=2,
+    )
+    assert len(grown) == 3
+    for g in grown:
+        assert not g.growing and g.redraws <= 3
+        if g.sample.finished:
+            assert judge(g.sample.text, context, context.reuse).passed
+        else:
+            assert g.gave_up
