@@ -28,8 +28,7 @@ def guard(model):
 
 def forbidden(guard, step):
     g, tokens = guard
-    forbid, dead = g(0, step)
-    assert not dead
+    forbid = g(0, step)
     digits = {d for d, t in tokens.digits.items() if t in forbid}
     return digits, set(tokens.closers) <= set(forbid), set(tokens.enders) <= set(forbid)
 
@@ -85,3 +84,46 @@ def test_grown_candidates_that_end_pass_every_check(model, constrained):
             assert judge(g.sample.text, context, context.reuse).passed
         else:
             assert g.gave_up
+
+
+def test_a_row_stops_after_its_next_cell_line_or_dies_with_nothing_left_to_write(model):
+    from csgpt.complete import GrammarLimits
+    from csgpt.complete.sampling import sample_completions
+    from csgpt.train.prompts import encode_prompt
+
+    prompt = encode_prompt(model.tokenizer, PLATE, None)
+    grammar = model.grammar(6, 1, GrammarLimits(max_new_surfaces=4, max_cells=2, max_halfspaces=8, integer_digits=2))
+    common = dict(num=4, temperature=1.0, max_new_tokens=200, seed=0, grammar=grammar, stop_after_cell=True)
+    for s in sample_completions(model, prompt, **common):
+        lines = s.text.splitlines()
+        assert s.finished or not s.text or [line[0] for line in lines].count("C") <= 1
+        assert not s.dead
+    everything = list(range(model.model.config.vocab_size))
+    dead = sample_completions(model, prompt, **common, guard=lambda row, step: everything)
+    for s in dead:
+        assert s.dead and not s.finished and not s.text.endswith(")\n")
+
+
+def test_a_stuck_candidate_ends_where_it_may_else_goes_back_a_cell():
+    from csgpt.complete.sampling import Sample
+    from csgpt.complete.stepwise import STUCK, Grown
+
+    cells = read_script(PLATE).cells
+    empty, first, bad = (
+        Sample((), (), (), 0.0, False),
+        Sample((1,), ("a",), (-1.0,), 0.0, False),
+        Sample((1, 2), ("a", "b"), (-1.0, -1.0), 0.0, False),
+    )
+    row = Grown(empty)
+    row.accept(first, cells)
+    for _ in range(STUCK):
+        row.reject(bad, "the cell is empty", redraws=99, done=False)
+    assert row.sample == empty and not row.end_now  # it could not end: back to before its cell
+    assert row.cells == () and row.misses == 0 and row.redraws == STUCK
+    row.accept(first, cells)
+    row.end_allowed = True
+    for _ in range(STUCK):
+        row.reject(bad, "the cell is empty", redraws=99, done=False)
+    assert row.end_now and row.sample == first and row.growing
+    row.reject(bad, "the cell is empty", redraws=2 * STUCK, done=False)
+    assert row.gave_up and "the cell is empty" in row.gave_up and row.sample == bad and not row.growing

@@ -19,7 +19,7 @@ from typing import Any
 from csgpt.complete.model import LoadedModel
 from csgpt.errors import CsgptError
 
-__all__ = ["CellGuard", "Sample", "sample_completions"]
+__all__ = ["FREE", "NOT_YET", "NOW", "CellGuard", "Sample", "sample_completions"]
 
 # generate() draws from torch's global generator: one sampling at a time keeps --seed meaningful.
 _SAMPLING = threading.Lock()
@@ -69,11 +69,14 @@ class Sample:
         return Sample(self.ids, self.pieces, self.log_probs, 0.0, False) if total == chars else None
 
 
-CellGuard = Callable[[int, str], tuple[Sequence[int], bool]]
+FREE, NOT_YET, NOW = "free", "not yet", "now"
+"""When a row may end: as the model likes; not while it may write anything else; at once."""
+
+CellGuard = Callable[[int, str], Sequence[int]]
 """Asked before each token of a cell line: ``guard(row, step)``, with ``step`` the row's text
-since its prefix. It answers the tokens the row may not write next, and whether the row is dead
-(its cell can no longer become sound). A row left with no token it may write is dead too; a
-dead row is stopped and comes back marked :attr:`Sample.dead`."""
+since its prefix. It answers the tokens the row may not write next. A row left with no token it
+may write is dead (its cell can no longer become sound): it is stopped and comes back marked
+:attr:`Sample.dead`."""
 
 
 class _Lines:
@@ -128,7 +131,7 @@ class _Steps:
 class _Masks:
     """A logits processor: each row's grammar matcher (advanced over its prefix), and two rules.
 
-    Rows in ``endless`` may not end while they may write anything else. In a cell line, the
+    Each row ends as its entry of ``endings`` says (:data:`FREE`, :data:`NOT_YET`, :data:`NOW`). In a cell line, the
     guard (if any) forbids tokens or finds the row dead; rows that ``steps`` stopped are left alone.
     """
 
@@ -137,21 +140,21 @@ class _Masks:
         matchers: list[Any] | None,
         vocab_size: int,
         eos: int,
-        endless: Sequence[bool],
+        endings: Sequence[str],
         steps: _Steps | None,
         guard: CellGuard | None,
     ) -> None:
         import xgrammar
 
         self.matchers = matchers
-        self.bitmask = xgrammar.allocate_token_bitmask(len(endless), vocab_size) if matchers else None
-        self.eos, self.endless, self.steps, self.guard = eos, list(endless), steps, guard
+        self.bitmask = xgrammar.allocate_token_bitmask(len(endings), vocab_size) if matchers else None
+        self.eos, self.endings, self.steps, self.guard = eos, list(endings), steps, guard
         self.started = False
 
     def __call__(self, input_ids: Any, scores: Any) -> Any:
         import xgrammar
 
-        live = [not (self.steps and self.steps.stopped[i]) for i in range(len(self.endless))]
+        live = [not (self.steps and self.steps.stopped[i]) for i in range(len(self.endings))]
         if self.matchers is not None and self.bitmask is not None:
             for i, matcher in enumerate(self.matchers):
                 if self.started and live[i] and not matcher.is_terminated():
@@ -161,9 +164,13 @@ class _Masks:
                     matcher.fill_next_token_bitmask(self.bitmask, i)
             xgrammar.apply_token_bitmask_inplace(scores, self.bitmask.to(scores.device))
         self.started = True
-        for i in range(len(self.endless)):
-            if live[i] and self.endless[i]:
+        for i, ending in enumerate(self.endings):
+            if live[i] and ending == NOT_YET:
                 _forbid(scores, i, [self.eos])
+            elif live[i] and ending == NOW and bool(scores[i, self.eos] > float("-inf")):
+                end = scores[i, self.eos].clone()
+                scores[i] = float("-inf")
+                scores[i, self.eos] = end
             if live[i]:
                 self._guard_cell(i, scores)
         return scores
@@ -172,14 +179,12 @@ class _Masks:
         steps = self.steps
         if self.guard is None or steps is None or not steps.in_cell(row):
             return
-        forbid, dead = self.guard(row, steps.text[row])
-        if forbid and not dead:
-            tokens = list(forbid)
+        forbid = list(self.guard(row, steps.text[row]))
+        if forbid:
             allowed = scores[row] > float("-inf")
-            dead = int(allowed.sum()) == int(allowed[tokens].sum())
-            if not dead:  # a dead row is stopped after this token, whichever it is
-                scores[row, tokens] = float("-inf")
-        steps.dead[row] = dead
+            steps.dead[row] = int(allowed.sum()) == int(allowed[forbid].sum())
+            if not steps.dead[row]:  # a dead row is stopped after this token, whichever it is
+                scores[row, forbid] = float("-inf")
 
 
 def _forbid(scores: Any, row: int, tokens: list[int]) -> None:
@@ -221,7 +226,7 @@ def sample_completions(
     grammar: Any | None,
     prefixes: Sequence[Sample] | None = None,
     stop_after_cell: bool = False,
-    endless: Sequence[bool] | None = None,
+    endings: Sequence[str] | None = None,
     guard: CellGuard | None = None,
 ) -> list[Sample]:
     """Sample completions of one prompt, from scratch or continuing prefixes.
@@ -239,8 +244,9 @@ def sample_completions(
             ``max_new_tokens``); each is empty or ends with a cell line.
         stop_after_cell: stop each row after the next cell line it writes (it comes back
             unfinished, ending with that line) or when it ends.
-        endless: per row, whether it may not end yet (the end marker is masked while the row
-            may write anything else).
+        endings: per row, when it may end: :data:`FREE` (as the model likes, the default),
+            :data:`NOT_YET` (the end marker is masked while the row may write anything else) or
+            :data:`NOW` (only the end marker is allowed, where the grammar allows it).
         guard: with ``stop_after_cell``, asked before each token of a cell line (see
             :data:`CellGuard`); a dead row comes back cut where it stopped.
 
@@ -284,12 +290,12 @@ def sample_completions(
     steps = _Steps(tokenizer, len(rows)) if stop_after_cell else None
     if steps is not None:
         settings["stopping_criteria"] = [steps]
-    endless = list(endless) if endless is not None else [False] * len(rows)
-    if len(endless) != len(rows):
-        raise CsgptError("give one 'endless' flag per row")
-    if grammar is not None or any(endless) or (guard is not None and steps is not None):
+    endings = list(endings) if endings is not None else [FREE] * len(rows)
+    if len(endings) != len(rows) or not set(endings) <= {FREE, NOT_YET, NOW}:
+        raise CsgptError(f"give one of {FREE!r}, {NOT_YET!r}, {NOW!r} per row as its ending")
+    if grammar is not None or set(endings) != {FREE} or (guard is not None and steps is not None):
         matchers = _matchers(grammar, rows) if grammar is not None else None
-        masks = _Masks(matchers, loaded.model.config.vocab_size, eos, endless, steps, guard)
+        masks = _Masks(matchers, loaded.model.config.vocab_size, eos, endings, steps, guard)
         settings["logits_processor"] = [masks]
     with _SAMPLING, torch.inference_mode():
         torch.manual_seed(seed)

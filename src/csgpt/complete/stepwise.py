@@ -4,35 +4,35 @@ The paper samples whole completions and keeps those that pass the checks; with a
 most candidates fail for one bad cell. Here every candidate is grown one step at a time (the
 surfaces it defines and the cell that follows them): the step's cell must be bounded and
 non-empty, clear of every cell before it and touching one of them (as every cell of a
-training ordering touches one placed before it, see :mod:`csgpt.dataset.orderings`). A step
-that fails is drawn again from where the candidate stood; a candidate may not end while it
-leaves a reuse surface unused. So a candidate that ends has passed every check by
-construction; one that used up its redraws comes back as written up to its last rejected
-cell, one that used up its tokens as far as it got.
+training ordering touches one placed before it, see :mod:`csgpt.dataset.orderings`). A guard
+steers the cell line as it is written (:class:`_Guard`). A step that fails is drawn again from
+where the candidate stood; a candidate may not end while it leaves a reuse surface unused. A
+candidate whose steps fail :data:`STUCK` times in a row ends there when it may (the end marker
+is then its only choice), and else goes back one cell. So a candidate that ends has passed every
+check by construction; one that used up its redraws comes back as written up to its last
+rejected cell, one that used up its tokens as far as it got.
 """
 
 from __future__ import annotations
 
 import re
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from csgpt.complete.model import LoadedModel
-from csgpt.complete.sampling import Sample, sample_completions
+from csgpt.complete.sampling import FREE, NOT_YET, NOW, Sample, sample_completions
 from csgpt.complete.verdict import cell_fault
 from csgpt.csg.aligned import axis_box
 from csgpt.csg.cells import Cell, Halfspace, Sense
-from csgpt.csg.shapes import box
 from csgpt.csg.surfaces import Surface
-from csgpt.csg.volume import is_empty
 from csgpt.errors import ScriptError
 from csgpt.script import Script, read_completion
 
 __all__ = ["Grown", "grow_candidates"]
 
 ROUND_SEED_STEP = 7919  # each round's seed: seed + step * round
-WORLD = box((-1e6,) * 3, (1e6,) * 3)  # mm; holds every surface a completion can write (five integer digits)
+STUCK = 4  # steps rejected one after the other before a candidate ends (if it may) or goes back a cell
 
 
 @dataclass
@@ -41,14 +41,24 @@ class Grown:
 
     Attributes:
         sample: its text so far (or in full, when ``sample.finished``).
+        cells: its cells so far, each of which passed the checks.
         redraws: how many of its steps the checks rejected and were drawn again.
         gave_up: why it stopped without ending, if it did (``sample`` then ends with the rejected
             step, or where the token limit cut it).
+        misses: steps rejected one after the other since its last cell.
+        earlier: the states it had before each of its cells, to go back to.
+        end_allowed: whether its cells use every reuse surface, so that it may end.
+        end_now: whether its next step is its end.
     """
 
     sample: Sample
+    cells: tuple[Cell, ...] = ()
     redraws: int = 0
     gave_up: str | None = None
+    misses: int = 0
+    earlier: list[tuple[Sample, tuple[Cell, ...]]] = field(default_factory=list)
+    end_allowed: bool = False
+    end_now: bool = False
 
     @property
     def growing(self) -> bool:
@@ -58,6 +68,22 @@ class Grown:
     def whole(self) -> bool:
         """Whether its text is a whole completion: ended by the model, or stopped after a cell line."""
         return self.sample.finished or _ends_with_cell(self.sample.text)
+
+    def accept(self, sample: Sample, cells: tuple[Cell, ...]) -> None:
+        self.earlier.append((self.sample, self.cells))
+        self.sample, self.cells, self.misses = sample, cells, 0
+
+    def reject(self, sample: Sample, problem: str, redraws: int, done: bool) -> None:
+        """Count a rejected step; give up past ``redraws`` (or when ``done``); when stuck, end or go back a cell."""
+        self.redraws += 1
+        self.misses += 1
+        if self.redraws > redraws or done:
+            self.gave_up, self.sample = f"{self.redraws} cells rejected, the last because {problem}", sample
+        elif self.misses >= STUCK and self.cells and self.end_allowed:
+            self.end_now = True
+        elif self.misses >= STUCK and self.earlier:
+            self.sample, self.cells = self.earlier.pop()
+            self.misses = 0
 
 
 def _step_problem(text: str, context: Script) -> tuple[str | None, Script | None]:
@@ -91,10 +117,11 @@ class _Guard:
     Where a cell line stands at a reference (``+S`` or ``-S`` and the digits so far), it forbids
     the digits that lead only to surfaces whose half-space would leave the cell's bounding box
     empty, and ending the reference there when that surface would. Where the cell could close,
-    it forbids closing while the cell is unbounded (but not empty within :data:`WORLD`) or
-    overlaps a cell before it, since more half-spaces may still bound it or cut the overlap
-    away; and it forbids ending the reference at all when the cell would then be empty or,
-    bounded and clear, touch no cell before it, since more half-spaces only make a cell smaller.
+    it forbids closing while the cell is unbounded or overlaps a cell before it, since more
+    half-spaces may still bound it or cut the overlap away; and it forbids ending the reference
+    at all when the cell would then be empty or, bounded and clear, touch no cell before it,
+    since more half-spaces only make a cell smaller. (An unbounded cell empty for want of room
+    between its cylinders is found out once it is bounded.)
     """
 
     def __init__(
@@ -106,6 +133,7 @@ class _Guard:
     ) -> None:
         self.tokens, self.context, self.prefixes, self.before = tokens, context, prefixes, before
         self._names: dict[tuple[int, str], dict[str, Surface]] = {}
+        self._live: dict[tuple[int, str, str, str], set[str]] = {}
 
     def names(self, row: int, head: str) -> dict[str, Surface]:
         """The surfaces in scope after the step's whole lines, by number."""
@@ -118,23 +146,26 @@ class _Guard:
             self._names[key] = {n[1:]: s for n, s in names.items()}
         return self._names[key]
 
-    def __call__(self, row: int, step: str) -> tuple[list[int], bool]:
+    def __call__(self, row: int, step: str) -> list[int]:
         head, _, line = step.rpartition("\n")
         at = _CELL_LINE.fullmatch(line)
         if at is None:
-            return [], False
+            return []
         names = self.names(row, head + "\n" if head else "")
         try:
             written = [Halfspace(names[n], _sense(sign)) for sign, n in _REF.findall(at["refs"])]
         except KeyError:
-            return [], False
+            return []
         sense = _sense(at["sign"])
         digits = at["digits"]
-        live = {n for n, s in names.items() if not _box_empty((*written, Halfspace(s, sense)))}
+        key = (row, head, at["refs"], at["sign"])  # the same while the digits of one reference come
+        if key not in self._live:
+            self._live[key] = {n for n, s in names.items() if not _box_empty((*written, Halfspace(s, sense)))}
+        live = self._live[key]
         forbid = [t for d, t in self.tokens.digits.items() if not any(n.startswith(digits + d) for n in live)]
         if digits in names:
             forbid += self._ending(row, (*written, Halfspace(names[digits], sense)), digits in live)
-        return forbid, False
+        return forbid
 
     def _ending(self, row: int, halfspaces: tuple[Halfspace, ...], live: bool) -> list[int]:
         """The tokens to forbid that would end the reference just written: none, the closers, or all."""
@@ -144,7 +175,7 @@ class _Guard:
         fault = cell_fault(cell, self.before[row])
         if fault is None:
             return []
-        if fault.kind == "overlap" or (fault.kind == "unbounded" and not _empty_in_world(cell)):
+        if fault.kind in ("overlap", "unbounded"):
             return self.tokens.closers
         return self.tokens.enders
 
@@ -157,10 +188,6 @@ def _box_empty(halfspaces: tuple[Halfspace, ...]) -> bool:
     """Whether the bounding box of the planes and inside cylinders of these half-spaces is empty."""
     cell = Cell(halfspaces)
     return cell.is_axis_aligned and any(hi - lo <= 0 for lo, hi in axis_box(cell))
-
-
-def _empty_in_world(cell: Cell) -> bool:
-    return cell.is_axis_aligned and is_empty(cell & WORLD)
 
 
 def _uses_all(cells: Sequence[Cell], reuse: Sequence[Surface]) -> bool:
@@ -200,17 +227,13 @@ def grow_candidates(
     say = progress or (lambda _: None)
     tokens = _CellTokens(loaded.tokenizer)
     rows = [Grown(Sample((), (), (), 0.0, False)) for _ in range(1 if temperature == 0 else num)]
-    written: list[tuple[Cell, ...]] = [()] * len(rows)  # each candidate's cells so far
     round = 0
     while any(r.growing for r in rows):
-        growing = [i for i, r in enumerate(rows) if r.growing]
+        growing = [rows[i] for i, r in enumerate(rows) if r.growing]
         say(f"round {round + 1}: {len(growing)} candidates growing")
-        guard = _Guard(
-            tokens,
-            context,
-            [rows[i].sample.text for i in growing],
-            [context.cells + written[i] for i in growing],
-        )
+        guard = _Guard(tokens, context, [r.sample.text for r in growing], [context.cells + r.cells for r in growing])
+        for r in growing:
+            r.end_allowed = _uses_all(r.cells, reuse)
         samples = sample_completions(
             loaded,
             prompt_ids,
@@ -219,31 +242,25 @@ def grow_candidates(
             max_new_tokens=max_new_tokens,
             seed=seed + ROUND_SEED_STEP * round,
             grammar=grammar,
-            prefixes=[rows[i].sample for i in growing],
+            prefixes=[r.sample for r in growing],
             stop_after_cell=True,
-            endless=[not _uses_all(written[i], reuse) for i in growing],
+            endings=[NOW if r.end_now else FREE if r.end_allowed else NOT_YET for r in growing],
             guard=guard,
         )
         round += 1
-        for i, sample in zip(growing, samples):
-            row = rows[i]
-            if sample.dead:
-                problem: str | None = "its cell could no longer become sound"
-                script = None
-            elif sample.finished:
+        for row, sample in zip(growing, samples):
+            if sample.finished:
                 row.sample = sample
-                continue
+            elif sample.dead:
+                row.reject(sample, "its cell could no longer become sound", redraws, temperature == 0)
             elif not _ends_with_cell(sample.text) or len(sample.ids) == len(row.sample.ids):
                 row.gave_up, row.sample = "it did not end within the token limit", sample
-                continue
             else:
                 problem, script = _step_problem(sample.text, context)
-            if problem is None and script is not None:
-                row.sample, written[i] = sample, script.cells
-                continue
-            row.redraws += 1
-            if row.redraws > redraws or temperature == 0:
-                row.gave_up, row.sample = f"{row.redraws} cells rejected, the last because {problem}", sample
+                if problem is None and script is not None:
+                    row.accept(sample, script.cells)
+                else:
+                    row.reject(sample, problem or "it does not parse", redraws, temperature == 0)
     return rows
 
 
