@@ -41,6 +41,14 @@ def test_digits_that_lead_only_to_an_empty_cell_are_forbidden(guard):
     assert "5" in digits and "6" in digits and "8" not in digits
 
 
+def test_a_surface_written_already_or_a_plane_that_cuts_nothing_is_forbidden(guard):
+    digits, _, _ = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S2 & -S4 & +S")
+    assert "2" in digits  # written already
+    assert "1" in digits  # x > 0 where x > 10 already: cuts nothing
+    assert "4" in digits  # its other side: empty
+    assert "3" not in digits and "5" not in digits
+
+
 def test_an_unbounded_or_overlapping_cell_may_not_close_yet(guard):
     _, closers, enders = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S6 & -S7 & +S1 & -S2 & +S3")
     assert closers and not enders  # unbounded in y: go on

@@ -25,7 +25,7 @@ from csgpt.complete.sampling import FREE, NOT_YET, NOW, Sample, sample_completio
 from csgpt.complete.verdict import cell_fault
 from csgpt.csg.aligned import axis_box
 from csgpt.csg.cells import Cell, Halfspace, Sense
-from csgpt.csg.surfaces import Surface
+from csgpt.csg.surfaces import AxisPlane, Surface
 from csgpt.errors import ScriptError
 from csgpt.script import Script, read_completion
 
@@ -115,8 +115,9 @@ class _Guard:
     """The guard of the cells being written (:data:`csgpt.complete.sampling.CellGuard`).
 
     Where a cell line stands at a reference (``+S`` or ``-S`` and the digits so far), it forbids
-    the digits that lead only to surfaces whose half-space would leave the cell's bounding box
-    empty, and ending the reference there when that surface would. Where the cell could close,
+    the digits that lead only to half-spaces that may not follow (see :func:`_cuts`: written
+    already, emptying the cell's bounding box, or a plane that cuts nothing), and ending the
+    reference there when its half-space may not. Where the cell could close,
     it forbids closing while the cell is unbounded or overlaps a cell before it, since more
     half-spaces may still bound it or cut the overlap away; and it forbids ending the reference
     at all when the cell would then be empty or, bounded and clear, touch no cell before it,
@@ -160,7 +161,7 @@ class _Guard:
         digits = at["digits"]
         key = (row, head, at["refs"], at["sign"])  # the same while the digits of one reference come
         if key not in self._live:
-            self._live[key] = {n for n, s in names.items() if not _box_empty((*written, Halfspace(s, sense)))}
+            self._live[key] = {n for n, s in names.items() if _cuts(tuple(written), Halfspace(s, sense))}
         live = self._live[key]
         forbid = [t for d, t in self.tokens.digits.items() if not any(n.startswith(digits + d) for n in live)]
         if digits in names:
@@ -184,10 +185,23 @@ def _sense(sign: str) -> Sense:
     return 1 if sign == "+" else -1
 
 
-def _box_empty(halfspaces: tuple[Halfspace, ...]) -> bool:
-    """Whether the bounding box of the planes and inside cylinders of these half-spaces is empty."""
-    cell = Cell(halfspaces)
-    return cell.is_axis_aligned and any(hi - lo <= 0 for lo, hi in axis_box(cell))
+def _cuts(written: tuple[Halfspace, ...], new: Halfspace) -> bool:
+    """Whether ``new`` may follow ``written`` in a cell: it is new, and it leaves something and cuts something.
+
+    A surface already written (on either side), a half-space that leaves the bounding box of
+    the planes and inside cylinders empty, and a plane that does not cut that box are refused.
+    """
+    if new in written or -new in written:
+        return False
+    if not written:
+        return True
+    before, after = Cell(written), Cell((*written, new))
+    if not after.is_axis_aligned:
+        return True
+    box = axis_box(after)
+    if any(hi - lo <= 0 for lo, hi in box):
+        return False
+    return not isinstance(new.surface, AxisPlane) or box != axis_box(before)
 
 
 def _uses_all(cells: Sequence[Cell], reuse: Sequence[Surface]) -> bool:
