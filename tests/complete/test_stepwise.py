@@ -135,3 +135,13 @@ def test_a_stuck_candidate_ends_where_it_may_else_goes_back_a_cell():
     assert row.end_now and row.sample == first and row.growing
     row.reject(bad, "the cell is empty", redraws=2 * STUCK, done=False)
     assert row.gave_up and "the cell is empty" in row.gave_up and row.sample == bad and not row.growing
+
+
+def test_a_sign_that_no_half_space_may_follow_is_forbidden(guard):
+    g, tokens = guard
+    # A sound box on top of C1: every other plane is written, empties it or cuts nothing.
+    forbid = set(g(0, NEW + "C2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S6 & -S7"))
+    assert set(tokens.signs["+"]) <= forbid and set(tokens.signs["-"]) <= forbid
+    assert not set(tokens.closers) & forbid
+    forbid = set(g(0, NEW + "C2 = openmc.Cell(region=+S1 & -S2 & +S6 & -S7"))  # y is still open
+    assert not set(tokens.signs["+"]) & forbid and not set(tokens.signs["-"]) & forbid

@@ -2,8 +2,9 @@
 
 ``complete(source, reuse, text, model)`` prompts a trained model exactly as in training
 (:mod:`csgpt.train.prompts`), samples candidates under the script grammar
-(:mod:`csgpt.complete.grammar`), checks each exactly (:mod:`csgpt.complete.verdict`) and returns
-the most likely one that passes.
+(:mod:`csgpt.complete.grammar`), grown cell by cell with each cell checked as it is written
+(:mod:`csgpt.complete.stepwise`), checks each candidate exactly (:mod:`csgpt.complete.verdict`)
+and returns the most likely one that passes.
 """
 
 from csgpt.complete.complete import Candidate, Completion, complete, read_input

@@ -1,4 +1,4 @@
-"""Completing a partial part: prompt, sample k candidates under the grammar, check, pick the most likely that passes.
+"""Completing a partial part: prompt, grow k candidates under the grammar, check, pick the most likely that passes.
 
 The input is a script (text, file or :class:`~csgpt.script.Script`) or a STEP file, which is
 converted first (GEOUNED, verified) and moved to the origin as the training data were. The input

@@ -102,13 +102,17 @@ _REF = re.compile(r"([+-])S(\d+)")
 
 
 class _CellTokens:
-    """The tokens a guard steers with: single digits, and the tokens that end a reference."""
+    """The tokens a guard steers with: single digits, the tokens that end a reference, and those
+    that begin the next one with its sign (`` & +S``, `` & -S``)."""
 
     def __init__(self, tokenizer: Any) -> None:
         pieces = {t: tokenizer.decode([t]) for t in range(len(tokenizer))}
         self.digits = {p: t for t, p in pieces.items() if len(p) == 1 and p.isdigit()}
         self.closers = [t for t, p in pieces.items() if p.startswith(")")]
         self.enders = self.closers + [t for t, p in pieces.items() if p.startswith(" &")]
+        self.signs = {
+            sign: [t for t, p in pieces.items() if p.startswith(" &") and p.endswith(f"{sign}S")] for sign in "+-"
+        }
 
 
 class _Guard:
@@ -117,7 +121,8 @@ class _Guard:
     Where a cell line stands at a reference (``+S`` or ``-S`` and the digits so far), it forbids
     the digits that lead only to half-spaces that may not follow (see :func:`_cuts`: written
     already, emptying the cell's bounding box, or a plane that cuts nothing), and ending the
-    reference there when its half-space may not. Where the cell could close,
+    reference there when its half-space may not; and, looking one reference ahead, the sign
+    tokens after which no half-space may follow. Where the cell could close,
     it forbids closing while the cell is unbounded or overlaps a cell before it, since more
     half-spaces may still bound it or cut the overlap away; and it forbids ending the reference
     at all when the cell would then be empty or, bounded and clear, touch no cell before it,
@@ -134,7 +139,7 @@ class _Guard:
     ) -> None:
         self.tokens, self.context, self.prefixes, self.before = tokens, context, prefixes, before
         self._names: dict[tuple[int, str], dict[str, Surface]] = {}
-        self._live: dict[tuple[int, str, str, str], set[str]] = {}
+        self._live: dict[tuple[int, str, str, str], set[str]] = {}  # (row, head, refs, sign): see _live_after
 
     def names(self, row: int, head: str) -> dict[str, Surface]:
         """The surfaces in scope after the step's whole lines, by number."""
@@ -157,16 +162,29 @@ class _Guard:
             written = [Halfspace(names[n], _sense(sign)) for sign, n in _REF.findall(at["refs"])]
         except KeyError:
             return []
-        sense = _sense(at["sign"])
-        digits = at["digits"]
-        key = (row, head, at["refs"], at["sign"])  # the same while the digits of one reference come
-        if key not in self._live:
-            self._live[key] = {n for n, s in names.items() if _cuts(tuple(written), Halfspace(s, sense))}
-        live = self._live[key]
+        sign, digits = at["sign"], at["digits"]
+        live = self._live_after(row, head, at["refs"], tuple(written), sign, names)
         forbid = [t for d, t in self.tokens.digits.items() if not any(n.startswith(digits + d) for n in live)]
         if digits in names:
-            forbid += self._ending(row, (*written, Halfspace(names[digits], sense)), digits in live)
+            new = Halfspace(names[digits], _sense(sign))
+            ending = self._ending(row, (*written, new), digits in live)
+            forbid += ending
+            if not ending:  # one reference ahead: a sign that no half-space may follow cannot be written
+                refs = f"{at['refs']}{sign}S{digits} & "
+                for next_sign, tokens in self.tokens.signs.items():
+                    if not self._live_after(row, head, refs, (*written, new), next_sign, names):
+                        forbid += tokens
         return forbid
+
+    def _live_after(
+        self, row: int, head: str, refs: str, written: tuple[Halfspace, ...], sign: str, names: dict[str, Surface]
+    ) -> set[str]:
+        """The surface numbers whose half-space on the side ``sign`` may follow ``written`` (see :func:`_cuts`)."""
+        key = (row, head, refs, sign)
+        if key not in self._live:
+            sense = _sense(sign)
+            self._live[key] = {n for n, s in names.items() if _cuts(written, Halfspace(s, sense))}
+        return self._live[key]
 
     def _ending(self, row: int, halfspaces: tuple[Halfspace, ...], live: bool) -> list[int]:
         """The tokens to forbid that would end the reference just written: none, the closers, or all."""
