@@ -2,7 +2,8 @@
 
 import pytest
 
-from csgpt.complete.stepwise import _CellTokens, _Guard, grow_candidates
+from csgpt.complete.guard import CellTokens, ReferenceGuard
+from csgpt.complete.stepwise import grow_candidates
 from csgpt.complete.verdict import judge
 from csgpt.script import read_script
 
@@ -22,8 +23,8 @@ NEW = "S7 = openmc.ZPlane(z0=8.0)\nS8 = openmc.ZPlane(z0=9.0)\n"
 @pytest.fixture(scope="module")
 def guard(model):
     context = read_script(PLATE)
-    tokens = _CellTokens(model.tokenizer)
-    return _Guard(tokens, context, [""], [context.cells]), tokens
+    tokens = CellTokens(model.tokenizer)
+    return ReferenceGuard(tokens, context, [""], [context.cells]), tokens
 
 
 def forbidden(guard, step):
