@@ -51,3 +51,29 @@ def test_malformed_and_unfinished_text_fail_to_parse():
         assert verdict.problems[0].startswith("it does not parse")
     unfinished = judge(output, source, (), finished=False)
     assert not unfinished.passed and "token limit" in unfinished.problems[0]
+
+
+def test_each_cell_is_judged_as_it_would_be_in_the_whole_part():
+    from csgpt.complete.verdict import cell_fault
+    from csgpt.script import read_completion
+
+    source, output = boss_plate()
+    cells = read_completion(output, source).cells
+    before = source.cells
+    for cell in cells:  # the true completion: every cell follows the ones before it
+        assert cell_fault(cell, before) is None
+        before = before + (cell,)
+    n = len(source.names)
+    faults = {
+        "overlap": f"C2 = openmc.Cell(region={source_region(source)})\n",
+        "apart": (
+            f"S{n + 1} = openmc.ZPlane(z0=500.0)\nS{n + 2} = openmc.ZPlane(z0=510.0)\n"
+            f"C2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S{n + 1} & -S{n + 2})\n"
+        ),
+        "unbounded": f"S{n + 1} = openmc.ZPlane(z0=500.0)\nC2 = openmc.Cell(region=+S{n + 1})\n",
+        "empty": "C2 = openmc.Cell(region=+S1 & -S1)\n",
+    }
+    for kind, text in faults.items():
+        fault = cell_fault(read_completion(text, source).cells[0], source.cells)
+        assert fault is not None and fault.kind == kind and str(fault)
+    assert cell_fault(read_completion(faults["overlap"], source).cells[0], source.cells).overlaps == (0,)
