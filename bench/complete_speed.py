@@ -64,7 +64,7 @@ def main() -> None:
     parser.add_argument("--max-new-tokens", type=int, default=768)
     parser.add_argument("--temperature", type=float, default=0.8)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--redraws", type=int, default=16, help="cells a candidate may draw again (latency runs)")
+    parser.add_argument("--redraws", type=int, default=48, help="cells a candidate may draw again (latency runs)")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--json", help="also write the numbers here")
     args = parser.parse_args()

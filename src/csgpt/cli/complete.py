@@ -28,7 +28,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument(
         "--redraws",
         type=int,
-        default=16,
+        default=48,
         help="cells a candidate may draw again after the checks reject them as written",
     )
     p.add_argument(

@@ -229,7 +229,7 @@ def complete(
     seed: int = 0,
     constrained: bool = True,
     stepwise: bool = True,
-    redraws: int = 16,
+    redraws: int = 48,
     limits: GrammarLimits = DEFAULT_LIMITS,
     progress: Callable[[str], None] | None = None,
 ) -> Completion:

@@ -155,11 +155,13 @@ def grow_candidates(
             guard=guard,
         )
         round += 1
+        # Once one candidate has ended (and so passed), a rejected one gives up instead of drawing again.
+        settled = temperature == 0 or any(r.sample.finished for r in rows)
         for row, sample in zip(growing, samples):
             if sample.finished:
                 row.sample = sample
             elif sample.dead:
-                row.reject(sample, "its cell could no longer become sound", redraws, temperature == 0)
+                row.reject(sample, "its cell could no longer become sound", redraws, settled)
             elif not _ends_with_cell(sample.text) or len(sample.ids) == len(row.sample.ids):
                 row.gave_up, row.sample = "it did not end within the token limit", sample
             else:
@@ -167,7 +169,7 @@ def grow_candidates(
                 if problem is None and script is not None:
                     row.accept(sample, script.cells)
                 else:
-                    row.reject(sample, problem or "it does not parse", redraws, temperature == 0)
+                    row.reject(sample, problem or "it does not parse", redraws, settled)
     return rows
 
 

@@ -37,7 +37,7 @@ class EvaluateOptions:
     temperature: float = 0.8
     max_new_tokens: int = 768
     stepwise: bool = True
-    redraws: int = 16
+    redraws: int = 48
 
     def check(self) -> None:
         if self.limit is not None and self.limit < 1:
