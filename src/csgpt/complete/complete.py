@@ -157,6 +157,13 @@ class Completion:
         return f"none of the {n} candidates passed the checks: {listed}{example}"
 
 
+def _judged(text: str, context: Script, reuse: tuple[Surface, ...], stopped: str | None) -> Verdict:
+    """The checks' verdict on a candidate; one that stopped unfinished fails to parse, saying why it stopped."""
+    if stopped is not None:
+        return Verdict(None, {"parses": False}, (f"it stopped unfinished: {stopped}",))
+    return judge(text, context, reuse)
+
+
 def _converted(path: Path) -> Script:
     from csgpt.convert.isolated import convert_isolated
     from csgpt.dataset.canonical import at_origin
@@ -278,7 +285,8 @@ def complete(
     prompt_ids = encode_prompt(loaded.tokenizer, input_script, text)
     grammar = loaded.grammar(len(prompted.names), len(prompted.cells), limits) if constrained else None
     say(f"sampling {1 if temperature == 0 else num_candidates} candidates")
-    samples: list[tuple[Sample, bool, int]]  # a candidate, whether it is whole, its cells drawn again
+    # Each candidate, why it stopped unfinished (None: it is whole), and its cells drawn again.
+    samples: list[tuple[Sample, str | None, int]]
     if stepwise:
         grown = grow_candidates(
             loaded,
@@ -293,7 +301,7 @@ def complete(
             redraws=redraws,
             progress=say,
         )
-        samples = [(g.sample, g.whole, g.redraws) for g in grown]
+        samples = [(g.sample, None if g.whole else g.gave_up, g.redraws) for g in grown]
     else:
         sampled = sample_completions(
             loaded,
@@ -304,12 +312,12 @@ def complete(
             seed=seed,
             grammar=grammar,
         )
-        samples = [(s, s.finished, 0) for s in sampled]
+        samples = [(s, None if s.finished else "it did not end within the token limit", 0) for s in sampled]
     say("checking the candidates")
     checking = time.perf_counter()
     candidates = [
-        Candidate(s.text, s.log_prob, s.tokens, judge(s.text, prompted, surfaces, whole), drawn_again)
-        for s, whole, drawn_again in samples
+        Candidate(s.text, s.log_prob, s.tokens, _judged(s.text, prompted, surfaces, stopped), drawn_again)
+        for s, stopped, drawn_again in samples
     ]
     timings = {"sampling": checking - start, "checks": time.perf_counter() - checking}
     passed = [c for c in candidates if c.passed]

@@ -76,7 +76,12 @@ class Grown:
         self.redraws += 1
         self.misses += 1
         if self.redraws > redraws or done:
-            self.gave_up, self.sample = f"{self.redraws} cells rejected, the last because {problem}", sample
+            why = (
+                ""
+                if self.redraws > redraws
+                else " (it drew no more: another candidate had ended, or decoding is greedy)"
+            )
+            self.gave_up, self.sample = f"{self.redraws} cells rejected, the last because {problem}{why}", sample
         elif self.misses >= STUCK and self.cells and self.end_allowed:
             self.end_now = True
         elif self.misses >= STUCK and self.earlier:
