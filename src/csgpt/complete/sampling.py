@@ -59,15 +59,6 @@ class Sample:
         """The log-probability of the whole completion (and of its end, when it ended)."""
         return sum(self.log_probs) + (self.end_log_prob if self.finished else 0.0)
 
-    def cut(self, chars: int) -> Sample | None:
-        """The unfinished sample of its first ``chars`` characters, or None when no token ends there."""
-        total = 0
-        for n, piece in enumerate(self.pieces):
-            if total == chars:
-                return Sample(self.ids[:n], self.pieces[:n], self.log_probs[:n], 0.0, False)
-            total += len(piece)
-        return Sample(self.ids, self.pieces, self.log_probs, 0.0, False) if total == chars else None
-
 
 FREE, NOT_YET, NOW = "free", "not yet", "now"
 """When a row may end: as the model likes; not while it may write anything else; at once."""
