@@ -182,12 +182,16 @@ def plane_box(cell: Cell, world: World) -> World:
 def _half_space(plane: Plane, sense: int, world: World) -> TopoDS_Shape:
     """The kept side of a general plane, as a box large enough to hold the world box."""
     normal = [plane.a, plane.b, plane.c]
-    length = math.sqrt(sum(n * n for n in normal))
+    length = math.hypot(*normal)  # no underflow to zero for a tiny normal (a = b = 1e-300)
+    if not 0.0 < length < math.inf:
+        raise GeometryError(f"the plane {plane!r} has no direction: its normal (a, b, c) has length {length:g}")
     normal = [sense * n / length for n in normal]
     centre = [0.5 * (lo + hi) for lo, hi in world]
     size = 4.0 * math.sqrt(sum((hi - lo) ** 2 for lo, hi in world))
     # The world's centre dropped onto the plane, then the box's corner half its size aside.
-    along = (sum(n * c for n, c in zip((plane.a, plane.b, plane.c), centre)) - plane.d) / length
+    along = sum(n * c for n, c in zip(normal, centre)) * sense - plane.d / length
+    if not math.isfinite(along):
+        raise GeometryError(f"the plane {plane!r} lies too far from the origin to be built")
     foot = [c - sense * along * n for c, n in zip(centre, normal)]
     frame = gp_Ax2(gp_Pnt(*foot), gp_Dir(*normal))
     x, y = frame.XDirection(), frame.YDirection()
