@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import time
 
@@ -99,4 +100,52 @@ def test_a_full_lane_refuses_new_jobs():
     gate.set()
     wait(queue, first, second)
     assert queue.submit("a", lambda r: {"x": 3}) is not None
+    queue.close()
+
+
+def test_a_queued_job_cancelled_never_runs_and_frees_its_place():
+    queue = JobQueue({"a": 1}, max_pending=2)
+    gate = threading.Event()
+    ran: list[str] = []
+    first = queue.submit("a", lambda r: {"x": gate.wait(5)})
+    second = queue.submit("a", lambda r: ran.append("second") or {"x": 1})
+    assert queue.cancel(second.id) is second
+    assert second.status == "cancelled" and queue.pending("a") == 1
+    third = queue.submit("a", lambda r: {"x": 3})  # the cancelled job's place is free again
+    assert queue.position(third) == 1
+    gate.set()
+    wait(queue, first, third)
+    assert ran == [] and second.status == "cancelled" and second.result is None
+    assert queue.cancel(first.id) is first and first.status == "done"  # a finished job stays as it is
+    assert queue.cancel("000000000000000000000000") is None
+    assert queue.pending("a") == 0
+    queue.close()
+
+
+def test_a_running_job_is_cancelled_at_its_next_report_even_if_its_work_catches_errors():
+    queue = JobQueue({"a": 1})
+    started, gate = threading.Event(), threading.Event()
+    rounds: list[int] = []
+
+    def work(report):
+        for i in range(100):
+            with contextlib.suppress(Exception):  # a work that guards its steps must not swallow the cancellation
+                report(f"round {i}", None)
+            rounds.append(i)
+            started.set()
+            gate.wait(5)
+        return {"rounds": len(rounds)}
+
+    job = queue.submit("a", work)
+    assert started.wait(5)
+    cancelled = queue.cancel(job.id)
+    assert cancelled is job and job.status == "running" and job.stage == "cancelling"
+    gate.set()
+    wait(queue, job)
+    assert job.status == "cancelled" and job.result is None and job.error is None
+    assert rounds == [0]
+    assert queue.pending("a") == 0
+    after = queue.submit("a", lambda r: {"ok": True})  # the lane goes on
+    wait(queue, after)
+    assert after.status == "done"
     queue.close()

@@ -5,6 +5,11 @@ and a first-in first-out queue, so a slow completion never holds up loading the 
 reports its stage as it goes, and keeps its result (or its error) in memory once it is done.
 Finished jobs are forgotten oldest first when more than ``keep`` are held; a job that is queued or
 running is never forgotten, and a lane refuses new jobs when ``max_pending`` are waiting.
+
+A job can be cancelled. A queued one is cancelled at once and never runs. A running one cannot be
+stopped from outside its thread, so its stage becomes ``cancelling`` and the next time its work
+reports a stage, :class:`JobCancelled` is raised inside the work; the job then ends ``cancelled``
+and whatever it would have returned is dropped.
 """
 
 from __future__ import annotations
@@ -17,11 +22,11 @@ import time
 from collections import OrderedDict
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 from csgpt.errors import CsgptError
 
-__all__ = ["Job", "JobQueue", "QueueFull", "Report"]
+__all__ = ["Job", "JobCancelled", "JobQueue", "QueueFull", "Report", "Status"]
 
 Report = Callable[[str, float | None], None]
 """What a job's work calls to say where it is: ``report(stage, fraction_done_or_None)``."""
@@ -30,8 +35,22 @@ Work = Callable[[Report], dict[str, Any]]
 """A job's work: takes a :data:`Report`, returns the result as JSON-ready data."""
 
 
+Status = Literal["queued", "running", "done", "failed", "cancelled"]
+"""Where a job is: waiting, at work, or finished one of three ways."""
+
+FINISHED: tuple[Status, ...] = ("done", "failed", "cancelled")
+
+
 class QueueFull(CsgptError):
     """A lane has as many jobs waiting as it may hold."""
+
+
+class JobCancelled(BaseException):
+    """Raised inside a job's work, at its next report, once the job is cancelled.
+
+    A ``BaseException``, as :class:`asyncio.CancelledError` is, so that a work's own
+    ``except Exception`` does not swallow it.
+    """
 
 
 @dataclass
@@ -41,8 +60,8 @@ class Job:
     Attributes:
         id: a random hexadecimal id (the only handle a client gets).
         lane: the lane it runs in.
-        status: ``queued``, ``running``, ``done`` or ``failed``.
-        stage: what it is doing now, in a few words.
+        status: ``queued``, ``running``, ``done``, ``failed`` or ``cancelled``.
+        stage: what it is doing now, in a few words (``cancelling`` while a running job winds down).
         fraction: how far it is (0..1), when that is known.
         result: the work's result, once done.
         error: the error message, once failed.
@@ -52,7 +71,7 @@ class Job:
     lane: str
     work: Work = field(repr=False)
     ticket: int = 0
-    status: str = "queued"
+    status: Status = "queued"
     stage: str = "queued"
     fraction: float | None = None
     result: dict[str, Any] | None = field(default=None, repr=False)
@@ -60,6 +79,7 @@ class Job:
     created: float = field(default_factory=time.monotonic)
     started: float | None = None
     finished: float | None = None
+    cancel_requested: bool = False
 
     def seconds(self) -> float:
         """Seconds since it was queued, up to when it finished."""
@@ -78,7 +98,8 @@ class _Lane:
 
     def serve(self) -> None:
         while (job := self.queue.get()) is not None:
-            self.on_job(job)
+            if job.status == "queued":  # a job cancelled while it waited is skipped
+                self.on_job(job)
 
 
 class JobQueue:
@@ -137,6 +158,23 @@ class JobQueue:
                 if other.lane == job.lane and other.status in ("queued", "running") and other.ticket < job.ticket
             )
 
+    def cancel(self, job_id: str) -> Job | None:
+        """Cancel a job: at once when it waits, at its next report when it runs; a finished job stays as it is.
+
+        Returns:
+            The job, or ``None`` when there is none of that id.
+        """
+        with self._lock:
+            job = self._jobs.get(job_id)
+            if job is None or job.status in FINISHED:
+                return job
+            job.cancel_requested = True
+            if job.status == "queued":
+                self._finish(job, "cancelled")
+            else:
+                job.stage = "cancelling"
+        return job
+
     def pending(self, lane: str) -> int:
         """Jobs of the lane queued or running."""
         return self._lanes[lane].pending
@@ -149,29 +187,48 @@ class JobQueue:
 
     def _run(self, job: Job) -> None:
         def report(stage: str, fraction: float | None = None) -> None:
-            job.stage, job.fraction = stage, fraction
+            with self._lock:
+                if job.cancel_requested:
+                    raise JobCancelled
+                job.stage, job.fraction = stage, fraction
 
-        job.status, job.stage, job.started = "running", "starting", time.monotonic()
+        with self._lock:
+            if job.cancel_requested:  # cancelled between leaving the queue and now
+                return
+            job.status, job.stage, job.started = "running", "starting", time.monotonic()
+        result: dict[str, Any] | None = None
+        error: str | None = None
         try:
             result = job.work(report)
+        except JobCancelled:
+            pass
         except CsgptError as e:
-            job.error = str(e)
+            error = str(e)
         except ImportError as e:  # an optional dependency the work needs
-            job.error = f"this server lacks a dependency: {e}"
+            error = f"this server lacks a dependency: {e}"
         except Exception as e:  # the server keeps serving whatever one job does
-            job.error = f"internal error: {type(e).__name__}: {e}"
-        else:
-            job.result = result
+            error = f"internal error: {type(e).__name__}: {e}"
         with self._lock:
-            job.finished = time.monotonic()
-            job.status = "failed" if job.error is not None else "done"
-            job.stage = job.status
-            job.fraction = 1.0
-            self._lanes[job.lane].pending -= 1
-            self._forget_old()
+            if job.cancel_requested:
+                self._finish(job, "cancelled")
+            elif error is not None:
+                job.error = error
+                self._finish(job, "failed")
+            else:
+                job.result = result
+                self._finish(job, "done")
+
+    def _finish(self, job: Job, status: Status) -> None:
+        """Mark a queued or running job finished and free its place in the lane (under the lock)."""
+        job.finished = time.monotonic()
+        job.status = status
+        job.stage = status
+        job.fraction = 1.0
+        self._lanes[job.lane].pending -= 1
+        self._forget_old()
 
     def _forget_old(self) -> None:
         """Forget the oldest finished jobs while more than ``keep`` are finished (under the lock)."""
-        finished = [j for j in self._jobs.values() if j.status in ("done", "failed")]
+        finished = [j for j in self._jobs.values() if j.status in FINISHED]
         for job in finished[: max(0, len(finished) - self.keep)]:
             del self._jobs[job.id]
