@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-__all__ = ["CsgptError", "ScriptError", "UnsupportedSurfaceError", "GeometryError"]
+__all__ = ["CsgptError", "GeometryError", "ScriptError", "UnsupportedSurfaceError", "abridged"]
+
+SHOWN_CHARS = 40
+"""The most characters of a name or value from the input that a message repeats."""
 
 
 class CsgptError(Exception):
@@ -39,3 +42,17 @@ class UnsupportedSurfaceError(CsgptError):
 
 class GeometryError(CsgptError):
     """A part whose geometry cannot be checked as asked (for example the volume of an unbounded cell)."""
+
+
+def abridged(value: object, limit: int = SHOWN_CHARS) -> str:
+    """A value from the input as a message shows it, cut to about ``limit`` characters.
+
+    Printable text is shown as it is, anything else by its ``repr``; a huge integer by its number
+    of digits (its repr may be refused, or be megabytes). Input never comes back whole.
+    """
+    if isinstance(value, int) and value.bit_length() > 3 * limit:
+        return f"<an integer of about {int((value.bit_length() - 1) * 0.30103) + 1} digits>"
+    shown = value if isinstance(value, str) and value.isprintable() else repr(value)
+    if len(shown) <= limit:
+        return shown
+    return f"{shown[: limit - 3]}... ({len(shown)} characters)"

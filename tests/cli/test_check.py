@@ -60,3 +60,56 @@ def test_hostile_scripts_fail_cleanly_and_run_nothing(path, tmp_path):
     assert len(lines) == 1 and lines[0].startswith(f"csgpt check: {hostile}:"), result.stderr
     assert not sentinel.exists()
     assert sorted(tmp_path.iterdir()) == before  # nothing written
+
+
+@pytest.mark.parametrize(
+    ("completion", "message"),
+    [
+        (lambda tmp: tmp / "missing.py", "cannot read the completion: No such file"),
+        (lambda tmp: tmp, "is a folder"),
+        (lambda tmp: _write(tmp / "latin1.py", b"# Fl\xe4che\n"), "not UTF-8"),
+        (lambda tmp: Path("/dev/zero"), "more than 200000 characters"),
+    ],
+    ids=["missing", "folder", "latin1", "endless"],
+)
+def test_an_unreadable_completion_is_one_line_and_exit_2(tmp_path, completion, message):
+    path = completion(tmp_path)
+    result = subprocess.run(
+        [sys.executable, "-m", "csgpt", "check", str(GOLDEN / "manifold_input.py"), str(path)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert result.returncode == 2 and result.stdout == ""
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"csgpt check: {path}:") and message in lines[0], result.stderr
+
+
+def _write(path, data):
+    path.write_bytes(data)
+    return path
+
+
+@pytest.mark.parametrize(
+    ("name", "text", "message"),
+    [
+        ("huge_int.py", "import openmc\nS1 = openmc.XPlane(x0=" + "9" * 400 + ")\n", "out of range"),
+        ("tiny_normal.py", "import openmc\nS1 = openmc.Plane(a=1e-300, b=1e-300, c=0.0, d=0.0)\n", "too small"),
+    ],
+)
+def test_absurd_numbers_are_one_line_and_exit_2(tmp_path, name, text, message):
+    path = tmp_path / name
+    path.write_text(text + "C1 = openmc.Cell(region=+S1)\n")
+    result = subprocess.run(
+        [sys.executable, "-m", "csgpt", "check", str(path)], capture_output=True, text=True, timeout=60
+    )
+    assert result.returncode == 2 and result.stdout == ""
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"csgpt check: {path}:2:") and message in lines[0], result.stderr
+
+
+def test_a_script_without_end_is_refused_unread():
+    result = subprocess.run(
+        [sys.executable, "-m", "csgpt", "check", "/dev/zero"], capture_output=True, text=True, timeout=60
+    )
+    assert result.returncode == 2 and result.stderr.startswith("csgpt check: /dev/zero:1:1: the script is over")

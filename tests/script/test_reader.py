@@ -3,7 +3,7 @@ from pathlib import Path
 import pytest
 
 from csgpt.errors import ScriptError
-from csgpt.script import Limits, read_completion, read_script, read_script_file
+from csgpt.script import Limits, read_completion, read_completion_file, read_script, read_script_file
 
 HOSTILE = Path(__file__).parents[2] / "examples" / "hostile"
 GOOD = "import openmc\nS1 = openmc.XPlane(x0=0.0)\nS2 = openmc.XPlane(x0=5.0)\nC1 = openmc.Cell(region=+S1 & -S2)\n"
@@ -94,3 +94,88 @@ def test_unreadable_file(tmp_path):
     (tmp_path / "latin1.py").write_bytes(b"# \xff\n")
     with pytest.raises(ScriptError, match="cannot read"):
         read_script_file(tmp_path / "latin1.py")
+
+
+def test_a_huge_integer_literal_is_out_of_range_and_not_echoed_whole():
+    text = "import openmc\nS1 = openmc.XPlane(x0=" + "9" * 400 + ")\nC1 = openmc.Cell(region=+S1)\n"
+    with pytest.raises(ScriptError, match="out of range") as info:
+        read_script(text, source="big.py")
+    assert (info.value.line, info.value.column) == (2, 23)
+    assert "about 400 digits" in info.value.reason and len(str(info.value)) < 200
+
+
+@pytest.mark.parametrize(
+    "surface",
+    ["openmc.Plane(a=1e-300, b=1e-300, c=0.0, d=0.0)", "openmc.Cylinder(r=1.0, dx=0.0, dy=0.0, dz=1e-9)"],
+)
+def test_a_direction_too_small_for_six_decimals_is_refused(surface):
+    text = f"import openmc\nS1 = {surface}\nC1 = openmc.Cell(region=+S1)\n"
+    with pytest.raises(ScriptError, match="direction too small") as info:
+        read_script(text)
+    assert (info.value.line, info.value.column) == (2, 6)
+
+
+def test_a_byte_order_mark_is_allowed(tmp_path):
+    path = tmp_path / "bom.py"
+    path.write_bytes(b"\xef\xbb\xbf# reuse: S2\n" + GOOD.encode())
+    script = read_script_file(path)
+    assert script == read_script("# reuse: S2\n" + GOOD)
+    assert script.reuse == (script.names["S2"],)
+    assert read_script("\ufeff" + GOOD) == read_script(GOOD)
+    context = read_script(GOOD)
+    assert read_completion("\ufeffS3 = openmc.XPlane(x0=9.0)\nC2 = openmc.Cell(region=+S2 & -S3)\n", context).cells
+
+
+@pytest.mark.parametrize(
+    ("text", "line", "column"),
+    [
+        (GOOD.replace("S2 = ", "Ｓ２ = ", 1), 3, 1),  # Python would read it as S2
+        (GOOD.replace("x0=5.0", "ｘ0=5.0"), 3, 20),
+        (GOOD.replace("+S1 & -S2", "+S1 & -Ｓ2"), 4, 32),
+        ("# reuse: Ｓ２\n" + GOOD, 1, 10),
+    ],
+)
+def test_names_other_than_ascii_are_refused(text, line, column):
+    with pytest.raises(ScriptError) as info:
+        read_script(text)
+    assert (info.value.line, info.value.column) == (line, column), str(info.value)
+
+
+def test_comments_may_hold_other_characters():
+    script = read_script("# text: Platte mit Bohrung ø5\n" + GOOD.replace("\nC1", "  # Fläche\nC1"))
+    assert script.text == "Platte mit Bohrung ø5" and len(script.cells) == 1
+
+
+def test_a_huge_name_is_not_echoed_whole():
+    name = "S" + "1" * 1_000_000
+    with pytest.raises(ScriptError, match="reuse surface") as info:
+        read_script(f"# reuse: {name}\n" + GOOD, limits=Limits(max_chars=2_000_000))
+    assert len(str(info.value)) < 200
+    with pytest.raises(ScriptError, match="not defined") as info:
+        read_script(GOOD.replace("-S2)", f"-{name})"), limits=Limits(max_chars=2_000_000))
+    assert len(str(info.value)) < 200
+    with pytest.raises(ScriptError, match="must be named S<n>") as info:
+        read_script("import openmc\n" + "x" * 100_000 + " = openmc.XPlane(x0=0.0)\n")
+    assert len(str(info.value)) < 200
+
+
+def test_a_file_is_not_read_past_the_limits(tmp_path):
+    big = tmp_path / "big.py"
+    big.write_bytes(b"#" * 10_000)
+    with pytest.raises(ScriptError, match="over 4003 bytes") as info:
+        read_script_file(big, Limits(max_chars=1000))
+    assert str(info.value).startswith(f"{big}:1:1: ")
+    with pytest.raises(ScriptError, match="over"):
+        read_script_file("/dev/zero", Limits(max_chars=1000))  # endless: read only up to the limit
+
+
+def test_a_folder_or_text_other_than_utf8_says_so(tmp_path):
+    with pytest.raises(ScriptError, match="is a folder"):
+        read_script_file(tmp_path)
+    (tmp_path / "latin1.py").write_bytes(b"import openmc\n# Fl\xe4che\n")
+    with pytest.raises(ScriptError, match="not UTF-8") as info:
+        read_script_file(tmp_path / "latin1.py")
+    assert (info.value.line, info.value.column) == (2, 5)
+    with pytest.raises(ScriptError, match="No such file") as info:
+        read_completion_file(tmp_path / "missing.py", read_script(GOOD))
+    assert str(info.value).startswith(f"{tmp_path / 'missing.py'}:1:1: cannot read the completion")

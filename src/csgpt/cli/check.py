@@ -8,7 +8,7 @@ import math
 from typing import Any
 
 from csgpt.csg.checks import PartCheck
-from csgpt.script import Script, read_completion, read_script_file
+from csgpt.script import Script, read_completion_file, read_script_file
 from csgpt.script.reader import Limits
 
 __all__ = ["add_parser", "check_report", "format_report"]
@@ -103,8 +103,7 @@ def run(args: argparse.Namespace) -> int:
     script = read_script_file(args.script, Limits())
     completion = None
     if args.completion:
-        with open(args.completion, encoding="utf-8") as f:
-            completion = read_completion(f.read(), script, source=args.completion)
+        completion = read_completion_file(args.completion, script, Limits())
     report = check_report(script, completion, source=args.script)
     print(json.dumps(report, indent=2) if args.json else format_report(report))
     return 0 if report["valid"] else 1

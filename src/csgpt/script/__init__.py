@@ -1,7 +1,7 @@
 """The script format: parts and training pairs as OpenMC Python scripts, written and safely read."""
 
 from csgpt.script.model import Script
-from csgpt.script.reader import Limits, read_completion, read_script, read_script_file
+from csgpt.script.reader import Limits, read_completion, read_completion_file, read_script, read_script_file
 from csgpt.script.writer import format_number, reused_surfaces, write_pair, write_script
 
 __all__ = [
@@ -9,6 +9,7 @@ __all__ = [
     "Script",
     "format_number",
     "read_completion",
+    "read_completion_file",
     "read_script",
     "read_script_file",
     "reused_surfaces",

@@ -5,8 +5,10 @@ The reader walks Python's syntax tree and accepts only the constructs the writer
 with numeric keyword arguments to ``S<n>`` names, and of ``openmc.Cell(region=...)``, whose
 region is an intersection of ``+S<n>`` / ``-S<n>``, to ``C<n>`` names. Anything else (other
 imports, other calls, attribute access, loops, names it has not seen, absurd numbers, more
-surfaces or cells than the limits) is a :class:`~csgpt.errors.ScriptError` naming the line
-and column. Nothing in the text is ever run.
+surfaces or cells than the limits, characters other than ASCII outside comments) is a
+:class:`~csgpt.errors.ScriptError` naming the line and column. Nothing in the text is ever run. A
+file is read only up to the size its characters could have within the limits, so a huge file (or
+``/dev/zero``) is refused without being read whole; a UTF-8 byte-order mark is allowed.
 """
 
 from __future__ import annotations
@@ -20,14 +22,20 @@ from types import MappingProxyType
 
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import SURFACE_TYPES, Surface
-from csgpt.errors import ScriptError
+from csgpt.errors import ScriptError, abridged
 from csgpt.script.model import Script
 
-__all__ = ["Limits", "read_completion", "read_script", "read_script_file"]
+__all__ = ["Limits", "read_completion", "read_completion_file", "read_script", "read_script_file", "read_text"]
 
 SURFACE_NAME = re.compile(r"S[1-9][0-9]*")
 CELL_NAME = re.compile(r"C[1-9][0-9]*")
 HEADER = re.compile(r"#\s*(reuse|text):(.*)")
+LINE_BREAK = re.compile(r"\r\n|\r|\n")  # Python's line breaks, by which line numbers count
+BOM = "\ufeff"
+SMALLEST_DIRECTION = 1e-6
+"""The least largest component of a plane's normal or a cylinder's axis: the script format writes
+numbers to 6 decimals, so a direction any smaller would be written as zero."""
+BYTES_PER_CHAR = 4  # the most bytes of one character in UTF-8
 
 
 @dataclass(frozen=True)
@@ -66,9 +74,14 @@ class _Reader:
             or not isinstance(node.value, (int, float))
         ):
             raise self.fail(f"{what} must be a number", node)
-        value = float(node.value)
+        try:
+            value = float(node.value)
+        except OverflowError:  # an integer literal of hundreds of digits
+            value = math.inf
         if not math.isfinite(value) or abs(value) > self.limits.max_abs_number:
-            raise self.fail(f"{what} = {node.value!r} is out of range (|x| <= {self.limits.max_abs_number:g})", node)
+            raise self.fail(
+                f"{what} = {abridged(node.value)} is out of range (|x| <= {self.limits.max_abs_number:g})", node
+            )
         return -value if negative else value
 
     def call_of(self, node: ast.expr) -> tuple[str, ast.Call]:
@@ -89,7 +102,7 @@ class _Reader:
         values: dict[str, float] = {}
         for kw in call.keywords:
             if kw.arg not in allowed:
-                raise self.fail(f"openmc.{kind} takes {', '.join(allowed)}, not {kw.arg}", kw.value)
+                raise self.fail(f"openmc.{kind} takes {', '.join(allowed)}, not {abridged(kw.arg)}", kw.value)
             values[kw.arg] = self.number(kw.value, f"{kind} {kw.arg}")
         surface: Surface = cls(**values)
         if hasattr(surface, "r") and not surface.r > 0:
@@ -100,6 +113,13 @@ class _Reader:
             ]
             if not any(normal):
                 raise self.fail(f"openmc.{kind} needs a non-zero direction", call)
+            if max(abs(n) for n in normal) < SMALLEST_DIRECTION:
+                raise self.fail(
+                    f"openmc.{kind} has a direction too small to write at 6 decimals: make its largest "
+                    f"component at least {SMALLEST_DIRECTION:g}"
+                    + (" (scale a, b, c and d together)" if kind == "Plane" else ""),
+                    call,
+                )
         return surface
 
     def region(self, node: ast.expr) -> tuple[Halfspace, ...]:
@@ -123,7 +143,7 @@ class _Reader:
                 raise self.fail("a region is an intersection of +S<n> and -S<n> joined by &", t)
             name = t.operand.id
             if name not in self.surfaces:
-                raise self.fail(f"surface {name} is not defined", t.operand)
+                raise self.fail(f"surface {abridged(name)} is not defined", t.operand)
             halfspaces.append(Halfspace(self.surfaces[name], 1 if isinstance(t.op, ast.UAdd) else -1))
         return tuple(halfspaces)
 
@@ -140,7 +160,7 @@ class _Reader:
         kind, call = self.call_of(stmt.value)
         if kind == "Cell":
             if not CELL_NAME.fullmatch(target.id):
-                raise self.fail(f"a cell must be named C<n>, not {target.id}", target)
+                raise self.fail(f"a cell must be named C<n>, not {abridged(target.id)}", target)
             if target.id in self.cell_names:
                 raise self.fail(f"cell {target.id} is defined twice", target)
             if [kw.arg for kw in call.keywords] != ["region"]:
@@ -151,7 +171,7 @@ class _Reader:
             self.cell_names.add(target.id)
         elif kind in SURFACE_TYPES:
             if not SURFACE_NAME.fullmatch(target.id):
-                raise self.fail(f"a surface must be named S<n>, not {target.id}", target)
+                raise self.fail(f"a surface must be named S<n>, not {abridged(target.id)}", target)
             if target.id in self.surfaces:
                 raise self.fail(f"surface {target.id} is defined twice", target)
             if len(self.surfaces) >= self.limits.max_surfaces:
@@ -159,12 +179,36 @@ class _Reader:
             self.surfaces[target.id] = self.surface(kind, call)
             self.defined_here.add(target.id)
         else:
-            raise self.fail(f"openmc.{kind} is not allowed: use {', '.join(SURFACE_TYPES)} or Cell", call.func)
+            raise self.fail(
+                f"openmc.{abridged(kind)} is not allowed: use {', '.join(SURFACE_TYPES)} or Cell", call.func
+            )
+
+
+def _ascii_code(text: str, source: str) -> None:
+    """Refuse a character other than ASCII before a line's comment.
+
+    Python reads names in NFKC form, so a full-width ``Ｓ１`` would be taken for ``S1``; the
+    format has no strings, so a ``#`` starts a comment or belongs to a statement refused anyway.
+    """
+    if text.isascii():
+        return
+    for number, line in enumerate(LINE_BREAK.split(text), start=1):
+        code = line.split("#", 1)[0]
+        if not code.isascii():
+            column, char = next((i, c) for i, c in enumerate(code, start=1) if not c.isascii())
+            raise ScriptError(
+                f"character {char!r} (U+{ord(char):04X}) is not ASCII: write names, keywords and numbers "
+                "in ASCII (only comments may hold other characters)",
+                number,
+                column,
+                source,
+            )
 
 
 def _parse(text: str, source: str, limits: Limits) -> ast.Module:
     if len(text) > limits.max_chars:
         raise ScriptError(f"script is {len(text)} characters, more than {limits.max_chars}", 1, 1, source)
+    _ascii_code(text, source)
     try:
         return ast.parse(text, filename=source)
     except SyntaxError as e:
@@ -187,7 +231,9 @@ def _header(text: str, source: str) -> tuple[list[tuple[str, int, int]], str | N
                 column = line.index(word, start) + 1
                 start = column + len(word) - 1
                 if not SURFACE_NAME.fullmatch(word):
-                    raise ScriptError(f"reuse line names {word!r}, not a surface S<n>", number, column, source)
+                    raise ScriptError(
+                        f"reuse line names {abridged(repr(word))}, not a surface S<n>", number, column, source
+                    )
                 reuse.append((word, number, column))
         elif m:
             note = m.group(2).strip()
@@ -200,6 +246,7 @@ def read_script(text: str, source: str = "<script>", limits: Limits = Limits()) 
     Raises:
         ScriptError: the text is not a script of this format; the error names line and column.
     """
+    text = text.removeprefix(BOM)
     module = _parse(text, source, limits)
     reader = _Reader(source, limits, {}, 0)
     for stmt in module.body:
@@ -209,7 +256,7 @@ def read_script(text: str, source: str = "<script>", limits: Limits = Limits()) 
     reuse_names, note = _header(text, source)
     for name, line, column in reuse_names:
         if name not in reader.surfaces:
-            raise ScriptError(f"reuse surface {name} is not defined", line, column, source)
+            raise ScriptError(f"reuse surface {abridged(name)} is not defined", line, column, source)
     return Script(
         tuple(reader.cells),
         tuple(reader.surfaces[n] for n, _, _ in reuse_names),
@@ -218,14 +265,44 @@ def read_script(text: str, source: str = "<script>", limits: Limits = Limits()) 
     )
 
 
-def read_script_file(path: str | Path, limits: Limits = Limits()) -> Script:
-    """Read a script from a file; the error names the file."""
+def read_text(path: str | Path, limits: Limits = Limits(), what: str = "script") -> str:
+    """The UTF-8 text of a script file, read no further than the limits allow.
+
+    At most ``limits.max_chars`` characters of UTF-8 (and a byte-order mark) are read, so a file
+    too large for the limits, or one without end, is refused without being read whole.
+
+    Raises:
+        ScriptError: the file is missing, a folder, unreadable, too large or not UTF-8; it names the file.
+    """
     p = Path(path)
+    most = BYTES_PER_CHAR * limits.max_chars + len(BOM.encode())
+    if p.is_dir():
+        raise ScriptError(f"it is a folder: give the {what} file itself", 1, 1, str(p))
     try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise ScriptError(f"cannot read the script: {e}", 1, 1, str(p)) from None
-    return read_script(text, str(p), limits)
+        with p.open("rb") as f:
+            data = f.read(most + 1)
+    except OSError as e:
+        raise ScriptError(f"cannot read the {what}: {e.strerror or e}", 1, 1, str(p)) from None
+    if len(data) > most:
+        raise ScriptError(
+            f"the {what} is over {most} bytes, more than {limits.max_chars} characters may take", 1, 1, str(p)
+        )
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data.count(b"\n", 0, e.start) + 1
+        column = e.start - data.rfind(b"\n", 0, e.start)
+        raise ScriptError(
+            f"cannot read the {what}: byte 0x{data[e.start]:02x} is not UTF-8; save it as UTF-8 text",
+            line,
+            column,
+            str(p),
+        ) from None
+
+
+def read_script_file(path: str | Path, limits: Limits = Limits()) -> Script:
+    """Read a script from a file (see :func:`read_text`); the error names the file."""
+    return read_script(read_text(path, limits), str(path), limits)
 
 
 def read_completion(
@@ -243,6 +320,7 @@ def read_completion(
     Raises:
         ScriptError: the completion is malformed, redefines a context name, or uses an undefined one.
     """
+    text = text.removeprefix(BOM)
     module = _parse(text, source, limits)
     reader = _Reader(source, limits, dict(context.names), len(context.cells))
     for stmt in module.body:
@@ -250,3 +328,12 @@ def read_completion(
     if not reader.cells and not begun:
         raise ScriptError("the completion defines no cell", 1, 1, source)
     return Script(tuple(reader.cells), (), None, MappingProxyType(reader.surfaces))
+
+
+def read_completion_file(path: str | Path, context: Script, limits: Limits = Limits()) -> Script:
+    """Read a completion of ``context`` from a file (see :func:`read_text` and :func:`read_completion`).
+
+    Raises:
+        ScriptError: the file cannot be read, or the completion is refused; the error names the file.
+    """
+    return read_completion(read_text(path, limits, "completion"), context, str(path), limits)
