@@ -6,12 +6,13 @@ from collections.abc import Callable
 
 from csgpt.csg.cells import Cell, Halfspace, Part
 from csgpt.csg.shapes import box, capped_cylinder, cylinder
-from csgpt.csg.surfaces import XPlane, YPlane, ZCylinder, ZPlane
+from csgpt.csg.surfaces import Plane, XPlane, YPlane, ZCylinder, ZPlane
 
 __all__ = [
     "EXAMPLES",
     "boss_plate",
     "bracket",
+    "chamfered_block",
     "flange",
     "manifold",
     "pillar_block",
@@ -102,6 +103,23 @@ def stud_plate() -> Part:
     return Part((plate, *studs))
 
 
+def chamfered_block() -> Part:
+    """A 60 x 40 x 12 plate with a hole and three chamfered top edges, and a wedge on top.
+
+    The tilted planes are written as the script format writes them (unit normals, first component
+    positive): two chamfers of slope 3 in 4 across x and one of 45 degrees across y, the wedge's
+    slope continuing the chamfer at ``x = 60``. Each cell keeps its axis-aligned bounding planes,
+    as GEOUNED writes its cells, so the tilted planes only cut further.
+    """
+    left = Plane(0.6, 0.0, -0.8, -7.2)  # through (0, 9) and (4, 12) in x, z
+    right = Plane(0.6, 0.0, 0.8, 43.2)  # through (56, 12) and (60, 9)
+    front = Plane(0.0, 0.707107, -0.707107, -5.656854)  # through (0, 8) and (4, 12) in y, z
+    plate = box((0, 0, 0), (60, 40, 12), holes=[cylinder(2, (20, 20), 6)])
+    plate = Cell(plate.halfspaces + (Halfspace(left, 1), Halfspace(right, -1), Halfspace(front, 1)))
+    wedge = Cell(box((36, 10, 12), (56, 30, 27)).halfspaces + (Halfspace(right, -1),))
+    return Part((plate, wedge))
+
+
 EXAMPLES: dict[str, Callable[[], Part]] = {
     "boss_plate": boss_plate,
     "bracket": bracket,
@@ -110,5 +128,6 @@ EXAMPLES: dict[str, Callable[[], Part]] = {
     "manifold": manifold,
     "stud_plate": stud_plate,
     "pillar_block": pillar_block,
+    "chamfered_block": chamfered_block,
 }
 """Every example part by name."""

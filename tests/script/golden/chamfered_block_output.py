@@ -1,0 +1,6 @@
+S11 = openmc.XPlane(x0=36.0)
+S12 = openmc.XPlane(x0=56.0)
+S13 = openmc.YPlane(y0=10.0)
+S14 = openmc.YPlane(y0=30.0)
+S15 = openmc.ZPlane(z0=27.0)
+C2 = openmc.Cell(region=+S11 & -S12 & +S13 & -S14 & +S6 & -S15 & -S9)

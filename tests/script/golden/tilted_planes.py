@@ -1,0 +1,12 @@
+import openmc
+S1 = openmc.XPlane(x0=0.0)
+S2 = openmc.XPlane(x0=10.0)
+S3 = openmc.YPlane(y0=0.0)
+S4 = openmc.YPlane(y0=10.0)
+S5 = openmc.ZPlane(z0=0.0)
+S6 = openmc.ZPlane(z0=10.0)
+S7 = openmc.Plane(a=0.707107, b=0.0, c=0.707107, d=8.485281)
+S8 = openmc.Plane(a=0.0, b=0.823474, c=0.567354, d=5.0)
+S9 = openmc.YPlane(y0=1.0)
+S10 = openmc.Plane(a=0.6, b=0.8, c=0.0, d=5.0)
+C1 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S5 & -S6 & -S7 & -S8 & +S9 & -S10)
