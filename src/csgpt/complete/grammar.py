@@ -12,7 +12,11 @@ surface is used, and whether the cells are sound.
 
 Numbers are written as the writer writes them: fixed point, at most :data:`DECIMALS` decimals
 without trailing zeros (``40.0``, ``12.5``), at most ``integer_digits`` before the point; radii
-are positive. The bounds (:class:`GrammarLimits`) also stop an undertrained model from running
+are positive. A tilted plane ``Plane(a=..., b=..., c=..., d=...)`` is in the writer's canonical
+form (:func:`csgpt.script.writer.canonical_surface`) as far as a grammar can say it: each normal
+component at most 1 in size, the first non-zero one positive, at least two of them non-zero (a
+plane across an axis is that axis's plane); that the normal has unit length is left to the
+checks. The bounds (:class:`GrammarLimits`) also stop an undertrained model from running
 to the token limit.
 """
 
@@ -22,7 +26,7 @@ from dataclasses import dataclass
 
 from csgpt.script.writer import DECIMALS
 
-__all__ = ["AXIS_SURFACES", "GrammarLimits", "completion_grammar"]
+__all__ = ["AXIS_SURFACES", "SURFACE_FIELDS", "GrammarLimits", "completion_grammar"]
 
 AXIS_SURFACES: dict[str, tuple[str, ...]] = {
     "XPlane": ("x0",),
@@ -32,7 +36,10 @@ AXIS_SURFACES: dict[str, tuple[str, ...]] = {
     "YCylinder": ("x0", "z0", "r"),
     "ZCylinder": ("x0", "y0", "r"),
 }
-"""The surfaces a completion may define, with OpenMC's keywords in the writer's order."""
+"""The axis-aligned surfaces a completion may define, with OpenMC's keywords in the writer's order."""
+
+SURFACE_FIELDS: dict[str, tuple[str, ...]] = {**AXIS_SURFACES, "Plane": ("a", "b", "c", "d")}
+"""Every surface a completion may define: the axis-aligned ones and the tilted plane."""
 
 
 @dataclass(frozen=True)
@@ -70,7 +77,23 @@ def _numbers(limits: GrammarLimits) -> list[str]:
         'number ::= "-"? integer "." fraction',
         (f'positive ::= [1-9] [0-9]{{0,{more}}} "." fraction' if more else 'positive ::= [1-9] "." fraction')
         + f' | "0." [0-9]{{0,{DECIMALS - 1}}} [1-9]',
+        # a normal component: 0 < |n| <= 1; ``unit`` is the positive one
+        f'unit ::= "0." [0-9]{{0,{DECIMALS - 1}}} [1-9] | "1.0"',
+        'component ::= "-"? unit',
     ]
+
+
+def _plane_rule() -> str:
+    """The tilted plane: the first non-zero component positive, at least two non-zero."""
+    a, b, c, d = (f'"{key}="' for key in SURFACE_FIELDS["Plane"])
+    tail = f'", " {d} number ")"'
+    return "plane ::= " + " | ".join(
+        [
+            f'"Plane(" {a} unit ", " {b} component ", " {c} ("0.0" | component) {tail}',
+            f'"Plane(" {a} unit ", " {b} "0.0, " {c} component {tail}',
+            f'"Plane(" {a} "0.0, " {b} unit ", " {c} component {tail}',
+        ]
+    )
 
 
 def _surface_rule() -> str:
@@ -78,7 +101,7 @@ def _surface_rule() -> str:
     for kind, keys in AXIS_SURFACES.items():
         args = ' ", " '.join(f'"{key}=" {"positive" if key == "r" else "number"}' for key in keys)
         choices.append(f'"{kind}(" {args} ")"')
-    return "surface ::= " + " | ".join(choices)
+    return "surface ::= " + " | ".join([*choices, "plane"])
 
 
 def completion_grammar(input_surfaces: int, input_cells: int, limits: GrammarLimits = GrammarLimits()) -> str:
@@ -95,7 +118,7 @@ def completion_grammar(input_surfaces: int, input_cells: int, limits: GrammarLim
     if input_surfaces < 0 or input_cells < 0:
         raise ValueError("an input has at least zero surfaces and cells")
     n, m, lim = input_surfaces, input_cells, limits
-    rules = [*_numbers(lim), _surface_rule()]
+    rules = [*_numbers(lim), _plane_rule(), _surface_rule()]
     for k in range(lim.max_new_surfaces + 1):
         names = [f"S{i}" for i in range(1, n + k + 1)]
         if names:
