@@ -48,3 +48,11 @@ def test_bad_input_is_one_line_and_exit_2(monkeypatch, tmp_path, capsys, argv, m
     err = capsys.readouterr().err.strip()
     assert err.startswith("csgpt render:") and message in err and "\n" not in err
     assert not (tmp_path / "x.png").exists()
+
+
+def test_render_a_part_with_tilted_planes(monkeypatch, tmp_path, capsys):
+    out = tmp_path / "chamfered.png"
+    assert run(monkeypatch, ROOT / "examples" / "chamfered_block.py", "--split", 1, "-o", out, "--size", 64) == 0
+    assert "1 input and 1 output cells" in capsys.readouterr().out
+    grey, green, _ = hues(decode_png(out.read_bytes()))
+    assert grey.mean() > 0.05 and green.mean() > 0.01

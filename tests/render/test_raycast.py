@@ -5,14 +5,34 @@ import pytest
 
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.shapes import box, capped_cylinder, cylinder
-from csgpt.csg.surfaces import Plane
+from csgpt.csg.surfaces import Cylinder, Plane, XPlane, YPlane, ZPlane
 from csgpt.errors import UnsupportedSurfaceError
 from csgpt.examples import EXAMPLES
 from csgpt.render.raycast import RayCell, first_hits
 
+WEDGE = Cell(
+    (
+        Halfspace(XPlane(0), 1),
+        Halfspace(ZPlane(0), 1),
+        Halfspace(YPlane(0), 1),
+        Halfspace(YPlane(5), -1),
+        Halfspace(Plane(0.6, 0.0, 0.8, 4.8), -1),  # 0.6 x + 0.8 z < 4.8 closes it: x < 8, z < 6
+    )
+)
+"""A wedge that only its tilted plane closes: no axis plane bounds it in x or z from above."""
+
 CELLS = [c for make in EXAMPLES.values() for c in make().cells] + [
     box((0, 0, 0), (10, 10, 10), holes=[cylinder(0, (5, 5), 3), cylinder(2, (0, 0), 4)]),  # a hole and a corner cut
     Cell(capped_cylinder(2, (0, 0), 10, 0, 5).halfspaces + (Halfspace(cylinder(0, (0, 2.5), 2), 1),)),  # cross hole
+    WEDGE,
+    # a tetrahedron of three axis planes and one tilted plane, its normal not unit
+    Cell((Halfspace(XPlane(0), 1), Halfspace(YPlane(0), 1), Halfspace(ZPlane(0), 1), Halfspace(Plane(1, 2, 3, 6), -1))),
+    # a cylinder cut slantwise at both ends, with a slanted hole-free chamfer along its side
+    Cell(
+        capped_cylinder(2, (0, 0), 5, -20, 20).halfspaces
+        + (Halfspace(Plane(0.3, 0.0, 0.953939, 4.0), -1), Halfspace(Plane(0.0, 0.5, 0.866025, -3.0), 1))
+        + (Halfspace(Plane(0.707107, 0.707107, 0.0, 3.0), -1),)
+    ),
 ]
 
 
@@ -55,6 +75,24 @@ def test_float32_rays_agree_with_float64():
     assert np.allclose(t32[both], t64[both], atol=1e-3)
 
 
-def test_general_surfaces_are_refused():
-    with pytest.raises(UnsupportedSurfaceError):
-        RayCell.of(Cell((Halfspace(Plane(1, 1, 0, 3), -1),)))
+def test_a_cell_closed_by_a_tilted_plane_has_its_true_box():
+    assert np.allclose(RayCell.of(WEDGE).box(), [(0, 8), (0, 5), (0, 6)])
+    tetrahedron = RayCell.of(CELLS[-2])
+    assert np.allclose(tetrahedron.box(), [(0, 6), (0, 3), (0, 2)])
+    assert Plane(1, 2, 3, 6) in tetrahedron.surfaces
+    open_side = Cell((Halfspace(ZPlane(0), 1), Halfspace(Plane(0.6, 0.0, 0.8, 4.8), -1)))
+    assert RayCell.of(open_side).box()[0] == (-np.inf, 8.0)
+
+
+def test_rays_through_a_tilted_face_name_its_plane():
+    cell = RayCell.of(WEDGE)
+    origins = np.array([[2.0, 2.5, 50.0], [7.0, 2.5, 50.0], [9.0, 2.5, 50.0]])
+    t, which = first_hits(cell, origins, np.array([0.0, 0.0, -1.0]))
+    # straight down onto the slope: z = (4.8 - 0.6 x) / 0.8
+    assert np.allclose(t[:2], [50.0 - 4.5, 50.0 - 0.75]) and np.isinf(t[2])
+    assert [cell.surfaces[k] for k in which[:2]] == [Plane(0.6, 0.0, 0.8, 4.8)] * 2 and which[2] == -1
+
+
+def test_tilted_cylinders_are_refused():
+    with pytest.raises(UnsupportedSurfaceError, match="Cylinder"):
+        RayCell.of(Cell((Halfspace(Cylinder(0, 0, 0, 1, 1, 1, 0), -1),)))

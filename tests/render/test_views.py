@@ -104,3 +104,37 @@ def test_an_unbounded_cell_is_cut_at_the_bounded_ones():
     slab = Cell((Halfspace(ZPlane(25.0), 1),))  # everything above the boss
     image = render(cells, (slab,), SMALL)
     assert image.shape == (192, 192, 3)
+
+
+def test_a_wedge_is_drawn_with_its_slope():
+    """A box cut in half by a tilted plane covers less of every view than the box, and its slope
+    is lit by its own normal (a shade that neither the box's faces nor the background have)."""
+    from csgpt.csg.cells import Cell, Halfspace
+    from csgpt.csg.shapes import box
+    from csgpt.csg.surfaces import Plane
+
+    block = box((0, 0, 0), (8, 5, 6))
+    wedge = Cell(block.halfspaces + (Halfspace(Plane(0.6, 0.0, 0.8, 4.8), -1),))
+    options = RenderOptions(size=96, supersample=1)
+    whole, cut = render((), (block,), options), render((), (wedge,), options)
+    _, green_whole, _ = hues(whole)
+    _, green_cut, _ = hues(cut)
+    for i in range(2):
+        for j in range(2):
+            tile = (slice(96 * i, 96 * (i + 1)), slice(96 * j, 96 * (j + 1)))
+            assert 0.1 * green_whole[tile].mean() < green_cut[tile].mean() < 0.95 * green_whole[tile].mean()
+    shades = lambda image: {tuple(p) for p in image[hues(image)[1]]}  # noqa: E731
+    assert shades(cut) - shades(whole)
+
+
+def test_the_chamfered_block_shows_its_chamfers():
+    cells = EXAMPLES["chamfered_block"]().cells
+    image = render(cells[:1], cells[1:], SMALL)
+    grey, green, dark = hues(image)
+    assert grey.mean() > 0.1 and green.mean() > 0.01 and dark.mean() > 0.01
+    # without its tilted planes the plate's picture differs: the chamfers are drawn
+    from csgpt.csg.cells import Cell
+    from csgpt.csg.surfaces import Plane
+
+    square = Cell(tuple(h for h in cells[0].halfspaces if not isinstance(h.surface, Plane)))
+    assert (render((square,), cells[1:], SMALL) != image).any(axis=2).mean() > 0.005

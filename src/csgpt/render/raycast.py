@@ -2,7 +2,8 @@
 
 Along a ray ``o + t d`` every half-space of a cell is a set of ``t``: a plane gives a half-line,
 the inside of a cylinder an interval, the outside of a cylinder the complement of one. The cell's
-planes and inside cylinders make one interval ``[t0, t1]`` (the slab method); each outside
+planes (axis-aligned or tilted) and inside cylinders make one interval ``[t0, t1]`` (the slab
+method); each outside
 cylinder then takes an open interval ``(a, b)`` out of it. The first entry is ``t0`` pushed past
 every hole interval it falls in, which takes at most one pass per hole. No tessellation: flat
 faces are flat and round faces round at every size.
@@ -16,9 +17,22 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from csgpt.csg.cells import Cell
-from csgpt.csg.surfaces import AxisCylinder, AxisPlane, Surface, XCylinder, YCylinder, ZCylinder, other_axes
+from csgpt.csg.cells import Cell, Halfspace
+from csgpt.csg.surfaces import (
+    AxisCylinder,
+    AxisPlane,
+    Plane,
+    Surface,
+    XCylinder,
+    XPlane,
+    YCylinder,
+    YPlane,
+    ZCylinder,
+    ZPlane,
+    other_axes,
+)
 from csgpt.errors import UnsupportedSurfaceError
+from csgpt.render.polytope import region_box, region_of
 
 __all__ = ["RayCell", "first_hits"]
 
@@ -36,24 +50,28 @@ class RayCell:
     Attributes:
         lo: for each axis, the offset of the plane the cell lies above (``-inf`` if none) and its surface.
         hi: for each axis, the offset of the plane the cell lies below (``inf`` if none) and its surface.
+        tilted: the general planes' half-spaces, each as the unit normal ``n`` and offset ``h`` of
+            the side ``n . x <= h`` the cell keeps, with its plane.
         inside: cylinders the cell lies inside.
         outside: cylinders the cell lies outside of (holes).
     """
 
     lo: tuple[tuple[float, Surface | None], ...]
     hi: tuple[tuple[float, Surface | None], ...]
+    tilted: tuple[tuple[tuple[float, float, float], float, Plane], ...]
     inside: tuple[AnyCylinder, ...]
     outside: tuple[AnyCylinder, ...]
 
     @classmethod
     def of(cls, cell: Cell) -> RayCell:
-        """Read a cell of axis-aligned planes and axis-parallel cylinders.
+        """Read a cell of planes (axis-aligned or tilted) and axis-parallel cylinders.
 
         Raises:
-            UnsupportedSurfaceError: the cell has a general plane or cylinder.
+            UnsupportedSurfaceError: the cell has a general (tilted) cylinder.
         """
         lo: list[tuple[float, Surface | None]] = [(-math.inf, None)] * 3
         hi: list[tuple[float, Surface | None]] = [(math.inf, None)] * 3
+        tilted: dict[tuple[tuple[float, float, float], float], Plane] = {}
         inside: list[AnyCylinder] = []
         outside: list[AnyCylinder] = []
         for h in cell.halfspaces:
@@ -67,25 +85,44 @@ class RayCell:
                 group = inside if h.sense < 0 else outside
                 if s not in group:
                     group.append(s)
+            elif isinstance(s, Plane):
+                length = math.sqrt(s.a * s.a + s.b * s.b + s.c * s.c)
+                if not length > 0.0:
+                    raise UnsupportedSurfaceError(s)
+                keep = -1.0 if h.sense > 0 else 1.0  # the kept side as n . x <= h
+                n = (keep * s.a / length, keep * s.b / length, keep * s.c / length)
+                tilted.setdefault((n, keep * s.d / length), s)
             else:
                 raise UnsupportedSurfaceError(s)
-        return cls(tuple(lo), tuple(hi), tuple(inside), tuple(outside))
+        planes = tuple((n, offset, s) for (n, offset), s in tilted.items())
+        return cls(tuple(lo), tuple(hi), planes, tuple(inside), tuple(outside))
 
     @property
     def surfaces(self) -> tuple[Surface, ...]:
-        """The surfaces that :attr:`Hits.surface` indexes: lo planes, hi planes, inside, outside."""
+        """The surfaces that :func:`first_hits` indexes: lo planes, hi planes, tilted planes, inside, outside."""
         planes = [s for _, s in self.lo + self.hi if s is not None]
-        return (*planes, *self.inside, *self.outside)
+        return (*planes, *(s for _, _, s in self.tilted), *self.inside, *self.outside)
 
     def box(self) -> tuple[tuple[float, float], ...]:
-        """The bounding box (intervals on x, y, z; infinite where nothing bounds the cell)."""
+        """The bounding box (intervals on x, y, z; infinite where nothing bounds the cell).
+
+        Tilted planes cut the box of the axis planes and cylinders further: the box is then that
+        of the corners of all the planes and the cylinders' bounding planes
+        (:mod:`csgpt.render.polytope`), so a wedge closed by a tilted plane alone is bounded.
+        """
         lo = [v for v, _ in self.lo]
         hi = [v for v, _ in self.hi]
         for c in self.inside:
             for axis, centre in zip(other_axes(c.axis), c.center):
                 lo[axis] = max(lo[axis], centre - c.r)
                 hi[axis] = min(hi[axis], centre + c.r)
-        return tuple(zip(lo, hi))
+        if not self.tilted:
+            return tuple(zip(lo, hi))
+        axis_planes = (XPlane, YPlane, ZPlane)
+        slabs = [Halfspace(axis_planes[k](lo[k]), 1) for k in range(3) if math.isfinite(lo[k])]
+        slabs += [Halfspace(axis_planes[k](hi[k]), -1) for k in range(3) if math.isfinite(hi[k])]
+        slabs += [Halfspace(Plane(*n, offset), -1) for n, offset, _ in self.tilted]
+        return region_box(region_of(slabs))
 
 
 def _cylinder_interval(c: AxisCylinder, o: Array, d: Array) -> tuple[Array, Array]:
@@ -145,6 +182,19 @@ def first_hits(cell: RayCell, origins: Array, direction: Array) -> tuple[Array, 
                 else:
                     np.minimum(t1, t, out=t1)
             index += 1
+    for n, offset, _ in cell.tilted:
+        nd = float(np.dot(n, direction))
+        start = origins @ np.asarray(n, dtype=origins.dtype)
+        if abs(nd) < _PARALLEL:
+            t1[start >= offset] = -np.inf
+        else:
+            t = (np.asarray(offset, dtype=origins.dtype) - start) * np.asarray(1.0 / nd, dtype=origins.dtype)
+            if nd < 0:  # the ray enters the kept side through this plane
+                np.copyto(which, index, where=t > t0)
+                np.maximum(t0, t, out=t0)
+            else:
+                np.minimum(t1, t, out=t1)
+        index += 1
     for c in cell.inside:
         lo, hi = _cylinder_interval(c, origins, direction)
         np.copyto(which, index, where=lo > t0)

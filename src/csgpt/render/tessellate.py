@@ -111,7 +111,7 @@ def cell_meshes(cells: Sequence[Cell], tolerance: float | None = None) -> list[M
     """One mesh per cell (an empty mesh for an empty cell), all cut at one world box.
 
     Raises:
-        UnsupportedSurfaceError: a cell has a general plane or cylinder.
+        UnsupportedSurfaceError: a cell has a general (tilted) cylinder.
         GeometryError: the kernel failed a boolean operation.
     """
     from csgpt.cad.solids import cell_solid, world_box

@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from csgpt.csg.cells import Cell, Halfspace
-from csgpt.csg.surfaces import AxisCylinder, AxisPlane, Surface, XPlane, YPlane, ZPlane, other_axes
+from csgpt.csg.surfaces import AxisCylinder, AxisPlane, Plane, Surface, XPlane, YPlane, ZPlane, other_axes
 from csgpt.errors import CsgptError
 from csgpt.render.raycast import RayCell, first_hits
 
@@ -259,6 +259,10 @@ def _shade(
             normal = np.zeros(3)
             normal[s.axis] = -1.0 if d[s.axis] > 0 else 1.0
             plane_light[k] = brightness(normal)
+        elif isinstance(s, Plane):
+            normal = np.array([s.a, s.b, s.c], dtype=float)
+            normal /= np.linalg.norm(normal)
+            plane_light[k] = brightness(-normal if normal @ d > 0 else normal)  # the side facing the camera
     light = plane_light[surfaces]
     for k, s in enumerate(scene.surfaces):
         if not isinstance(s, AxisCylinder):
@@ -322,7 +326,7 @@ def render(
 
     Raises:
         CsgptError: bad options, or no cell that is bounded and non-empty (nothing to draw).
-        UnsupportedSurfaceError: a cell has a general plane or cylinder.
+        UnsupportedSurfaceError: a cell has a general (tilted) cylinder.
     """
     options.check()
     scene = _scene(input_cells, output_cells, options.color_cells)
