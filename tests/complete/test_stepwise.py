@@ -5,6 +5,7 @@ import pytest
 from csgpt.complete.guard import CellTokens, ReferenceGuard
 from csgpt.complete.stepwise import grow_candidates
 from csgpt.complete.verdict import judge
+from csgpt.errors import GeometryError
 from csgpt.script import read_script
 
 PLATE = """# reuse: S6
@@ -146,3 +147,50 @@ def test_a_sign_that_no_half_space_may_follow_is_forbidden(guard):
     assert not set(tokens.closers) & forbid
     forbid = set(g(0, NEW + "C2 = openmc.Cell(region=+S1 & -S2 & +S6 & -S7"))  # y is still open
     assert not set(tokens.signs["+"]) & forbid and not set(tokens.signs["-"]) & forbid
+
+
+def _kernel_fails(*_args, **_kwargs):
+    raise GeometryError("BRepAlgoAPI_Fuse failed")
+
+
+def test_a_cell_the_kernel_cannot_judge_is_a_rejected_step_not_an_error(monkeypatch):
+    from csgpt.complete import stepwise
+
+    monkeypatch.setattr(stepwise, "cell_fault", _kernel_fails)
+    step = NEW + "C2 = openmc.Cell(region=+S6 & -S7 & +S1 & -S2 & +S3 & -S4)\n"
+    problem, script = stepwise._step_problem(step, read_script(PLATE))
+    assert problem is not None and problem.unjudged and "BRepAlgoAPI_Fuse" in problem.reason
+    assert script is not None and len(script.cells) == 1
+
+
+def test_the_guard_forbids_nothing_where_the_kernel_cannot_judge(guard, monkeypatch):
+    from csgpt.complete import guard as guard_module
+
+    monkeypatch.setattr(guard_module, "cell_fault", _kernel_fails)
+    _, closers, enders = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S6 & -S7 & +S1 & -S2 & +S3 & -S4")
+    assert not closers and not enders
+
+
+def test_kernel_failures_reject_cells_and_are_counted_never_ending_the_run(model, monkeypatch):
+    from csgpt.complete import GrammarLimits, complete, completion_report, stepwise
+    from csgpt.complete import guard as guard_module
+    from csgpt.complete.verdict import cell_fault
+
+    calls = {"step": 0}
+
+    def every_other_fails(cell, before):
+        calls["step"] += 1
+        if calls["step"] % 2:
+            raise GeometryError("BRepAlgoAPI_Fuse failed")
+        return cell_fault(cell, before)
+
+    monkeypatch.setattr(guard_module, "cell_fault", _kernel_fails)
+    monkeypatch.setattr(stepwise, "cell_fault", every_other_fails)
+    limits = GrammarLimits(max_new_surfaces=4, max_cells=2, max_halfspaces=8, integer_digits=2)
+    result = complete(PLATE, model=model, num_candidates=3, max_new_tokens=160, limits=limits, seed=0, redraws=4)
+    assert len(result.candidates) == 3 and calls["step"] > 0
+    assert result.unjudged == sum(c.unjudged for c in result.candidates) > 0
+    assert all(c.unjudged <= c.redraws for c in result.candidates)
+    report = completion_report(result)
+    assert report["unjudged"] == result.unjudged
+    assert [c["unjudged"] for c in report["candidates"]] == [c.unjudged for c in result.candidates]

@@ -58,9 +58,11 @@ def run(args: argparse.Namespace) -> int:
         redraws=args.redraws,
         progress=lambda line: print(f"... {line}", file=sys.stderr),
     )
+    unjudged = f", {result.unjudged} of them because the checks could not judge them" if result.unjudged else ""
     print(
         f"sampled {len(result.candidates)} candidates in {result.seconds:.2f} s "
-        f"({result.redraws} cells drawn again as they were written); {result.rejected} rejected by the checks"
+        f"({result.redraws} cells drawn again as they were written{unjudged}); "
+        f"{result.rejected} rejected by the checks"
     )
     for i, c in enumerate(result.candidates):
         mark = "*" if c is result.best else " "

@@ -4,11 +4,14 @@ The input is a script (text, file or :class:`~csgpt.script.Script`) or a STEP fi
 converted first (GEOUNED, verified) and moved to the origin as the training data were. The input
 is written again in the script format before it becomes the prompt, so the prompt is exactly what
 a model saw in training, whatever numbering the user's script had; the completion refers to the
-surfaces by the names of :attr:`Completion.input_script`.
+surfaces by the names of :attr:`Completion.input_script`. The settings and then the input are
+checked before the model is loaded (:mod:`csgpt.complete.inputs`): an input that is not a valid
+part is refused, since nothing sound can be built on it.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -16,6 +19,14 @@ from pathlib import Path
 from typing import Any
 
 from csgpt.complete.grammar import GrammarLimits
+from csgpt.complete.inputs import (
+    STEP_SUFFIXES,
+    check_input,
+    prompted_input,
+    read_input,
+    reuse_surfaces,
+    source_name,
+)
 from csgpt.complete.model import LoadedModel, load_model
 from csgpt.complete.sampling import Sample, sample_completions
 from csgpt.complete.stepwise import grow_candidates
@@ -23,12 +34,10 @@ from csgpt.complete.verdict import CHECKS, Verdict, judge
 from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import Surface
 from csgpt.errors import CsgptError
-from csgpt.script import Script, read_script, read_script_file
-from csgpt.script.writer import write_script
+from csgpt.script import Script
 
 __all__ = ["STEP_SUFFIXES", "Candidate", "Completion", "complete", "read_input"]
 
-STEP_SUFFIXES = (".step", ".stp")
 DEFAULT_LIMITS = GrammarLimits()
 FAILURES = {
     "parses": "did not parse or did not end",
@@ -50,6 +59,7 @@ class Candidate:
         tokens: its length in tokens.
         verdict: the checks' findings.
         redraws: how many of its cells were rejected as they were written and drawn again.
+        unjudged: how many of those the checks could not judge (the CAD kernel failed on them).
     """
 
     text: str
@@ -57,6 +67,7 @@ class Candidate:
     tokens: int
     verdict: Verdict
     redraws: int = 0
+    unjudged: int = 0
 
     @property
     def passed(self) -> bool:
@@ -114,6 +125,11 @@ class Completion:
         return sum(c.redraws for c in self.candidates)
 
     @property
+    def unjudged(self) -> int:
+        """How many cells, over all candidates, were rejected because the checks could not judge them."""
+        return sum(c.unjudged for c in self.candidates)
+
+    @property
     def most_likely(self) -> Candidate | None:
         """The best candidate if one passed, else the most likely one that parsed, else the most likely."""
         if self.best is not None:
@@ -164,64 +180,23 @@ def _judged(text: str, context: Script, reuse: tuple[Surface, ...], stopped: str
     return judge(text, context, reuse)
 
 
-def _converted(path: Path) -> Script:
-    from csgpt.convert.isolated import convert_isolated
-    from csgpt.dataset.canonical import at_origin
-
-    return read_script(write_script(at_origin(convert_isolated(path))), str(path))
-
-
-def read_input(source: Script | str | Path) -> Script:
-    """The input part of a completion.
-
-    Args:
-        source: a read script; script text (any string with a line break or ``openmc``); or the
-            path of a script or of a STEP file (``.step``/``.stp``, converted and moved to the origin).
+def _check_settings(num_candidates: int, temperature: float, max_new_tokens: int, redraws: int) -> None:
+    """Refuse settings that cannot sample, naming each one that is wrong (and its flag).
 
     Raises:
-        CsgptError: the file is missing, the script does not parse, or the STEP does not convert.
+        CsgptError: one or more settings are out of range.
     """
-    if isinstance(source, Script):
-        return source
-    if isinstance(source, str) and ("\n" in source or "openmc" in source):
-        return read_script(source)
-    path = Path(source)
-    if not path.is_file():
-        raise CsgptError(f"{path}: no such file; give a script (.py) or a STEP file (.step, .stp)")
-    if path.suffix.lower() in STEP_SUFFIXES:
-        return _converted(path)
-    return read_script_file(path)
-
-
-def _reuse(script: Script, names: Sequence[str] | None) -> tuple[Surface, ...]:
-    if names is None:
-        if not script.reuse:
-            raise CsgptError(
-                "the input has no reuse line: name the surfaces to build on with --reuse S2,S6 "
-                f"(its surfaces are {_span(script)})"
-            )
-        return script.reuse
-    if not names:
-        raise CsgptError("give at least one reuse surface: a completion builds on the surfaces it reuses")
-    missing = [n for n in names if n not in script.names]
-    if missing:
-        raise CsgptError(
-            f"reuse surfaces {', '.join(missing)} are not defined by the input (it defines {_span(script)})"
-        )
-    return tuple(dict.fromkeys(script.names[n] for n in names))
-
-
-def _span(script: Script) -> str:
-    return f"S1..S{len(script.names)}" if script.names else "none"
-
-
-def _prompted(script: Script, reuse: tuple[Surface, ...]) -> tuple[Script, str]:
-    used = {s for c in script.cells for s in c.surfaces}
-    idle = [n for n, s in script.names.items() if s in reuse and s not in used]
-    if idle:
-        raise CsgptError(f"reuse surfaces {', '.join(idle)} are defined but no cell of the input uses them")
-    text = write_script(script.cells, reuse)
-    return read_script(text), text
+    problems = []
+    if num_candidates < 1:
+        problems.append(f"num_candidates (--num-candidates) must be at least 1, not {num_candidates}")
+    if not (math.isfinite(temperature) and temperature >= 0):
+        problems.append(f"temperature (--temperature) must be 0 or more, not {temperature}")
+    if max_new_tokens < 1:
+        problems.append(f"max_new_tokens (--max-new-tokens) must be at least 1, not {max_new_tokens}")
+    if redraws < 0:
+        problems.append(f"redraws (--redraws) must not be negative, not {redraws}")
+    if problems:
+        raise CsgptError("; ".join(problems))
 
 
 def complete(
@@ -261,20 +236,23 @@ def complete(
         progress: called with a short line at each stage.
 
     Raises:
-        CsgptError: bad input (unreadable script, undefined reuse surface, STEP that does not
-            convert), a missing or incompatible model, or a prompt too long for the model.
+        CsgptError: settings out of range; bad input (unreadable script, undefined reuse surface,
+            STEP that does not convert, cells unbounded, empty or overlapping); a missing or
+            incompatible model, or a prompt too long for the model.
     """
     from csgpt.train.prompts import encode_prompt
 
-    if redraws < 0:
-        raise CsgptError("redraws must not be negative")
+    _check_settings(num_candidates, temperature, max_new_tokens, redraws)
     say = progress or (lambda _: None)
     text = (text or "").strip() or None
     say("reading the input")
+    name = source_name(source)
     script = read_input(source)
-    surfaces = _reuse(script, reuse)
-    prompted, input_script = _prompted(script, surfaces)
+    surfaces = reuse_surfaces(script, reuse)
+    prompted, input_script = prompted_input(script, surfaces, name)
     surfaces = tuple(s for s in prompted.reuse)
+    say("checking the input")
+    check_input(prompted.cells, name)
     say("loading the model")
     loaded = model if isinstance(model, LoadedModel) else load_model(model, with_text=text is not None)
     if text is not None and not loaded.with_text:
@@ -285,8 +263,9 @@ def complete(
     prompt_ids = encode_prompt(loaded.tokenizer, input_script, text)
     grammar = loaded.grammar(len(prompted.names), len(prompted.cells), limits) if constrained else None
     say(f"sampling {1 if temperature == 0 else num_candidates} candidates")
-    # Each candidate, why it stopped unfinished (None: it is whole), and its cells drawn again.
-    samples: list[tuple[Sample, str | None, int]]
+    # Each candidate, why it stopped unfinished (None: it is whole), its cells drawn again, and
+    # how many of those the checks could not judge.
+    samples: list[tuple[Sample, str | None, int, int]]
     if stepwise:
         grown = grow_candidates(
             loaded,
@@ -301,7 +280,7 @@ def complete(
             redraws=redraws,
             progress=say,
         )
-        samples = [(g.sample, None if g.whole else g.gave_up, g.redraws) for g in grown]
+        samples = [(g.sample, None if g.whole else g.gave_up, g.redraws, g.unjudged) for g in grown]
     else:
         sampled = sample_completions(
             loaded,
@@ -312,12 +291,12 @@ def complete(
             seed=seed,
             grammar=grammar,
         )
-        samples = [(s, None if s.finished else "it did not end within the token limit", 0) for s in sampled]
+        samples = [(s, None if s.finished else "it did not end within the token limit", 0, 0) for s in sampled]
     say("checking the candidates")
     checking = time.perf_counter()
     candidates = [
-        Candidate(s.text, s.log_prob, s.tokens, _judged(s.text, prompted, surfaces, stopped), drawn_again)
-        for s, stopped, drawn_again in samples
+        Candidate(s.text, s.log_prob, s.tokens, _judged(s.text, prompted, surfaces, stopped), drawn_again, unjudged)
+        for s, stopped, drawn_again, unjudged in samples
     ]
     timings = {"sampling": checking - start, "checks": time.perf_counter() - checking}
     passed = [c for c in candidates if c.passed]

@@ -16,7 +16,7 @@ from csgpt.complete.verdict import cell_fault
 from csgpt.csg.aligned import axis_box
 from csgpt.csg.cells import Cell, Halfspace, Sense
 from csgpt.csg.surfaces import AxisPlane, Surface
-from csgpt.errors import ScriptError
+from csgpt.errors import CsgptError, ScriptError
 from csgpt.script import Script, read_completion
 
 __all__ = ["CellTokens", "ReferenceGuard"]
@@ -51,7 +51,9 @@ class ReferenceGuard:
     bound it or cut the overlap away; and it forbids ending the reference at all when the cell
     would then be empty or, bounded and clear, touch no cell before it, since more half-spaces
     only make a cell smaller. (An unbounded cell empty for want of room between its cylinders
-    is found out once it is bounded.)
+    is found out once it is bounded.) Where the checks cannot judge the cell (the CAD kernel
+    fails on it), it forbids nothing: the cell is judged again once written, and rejected then
+    if it still cannot be.
     """
 
     def __init__(
@@ -115,7 +117,10 @@ class ReferenceGuard:
         if not live:
             return self.tokens.enders
         cell = Cell(halfspaces)
-        fault = cell_fault(cell, self.before[row])
+        try:
+            fault = cell_fault(cell, self.before[row])
+        except CsgptError:  # a kernel failure on this cell: no reason to forbid anything
+            return []
         if fault is None:
             return []
         if fault.kind in ("overlap", "unbounded"):

@@ -29,12 +29,14 @@ def completion_report(result: Completion) -> dict[str, Any]:
         "passed": result.best is not None,
         "best": result.candidates.index(result.best) if result.best else None,
         "why_none": result.why_none() or None,
+        "unjudged": result.unjudged,
         "candidates": [
             {
                 "log_prob": round(c.log_prob, 4),
                 "tokens": c.tokens,
                 "passed": c.passed,
                 "redraws": c.redraws,
+                "unjudged": c.unjudged,
                 "checks": c.verdict.checks,
                 "problems": list(c.problems),
                 "text": c.text,

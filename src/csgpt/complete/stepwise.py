@@ -10,7 +10,9 @@ where the candidate stood; a candidate may not end while it leaves a reuse surfa
 candidate whose steps fail :data:`STUCK` times in a row ends there when it may (the end marker
 is then its only choice), and else goes back one cell. So a candidate that ends has passed every
 check by construction; one that used up its redraws comes back as written up to its last
-rejected cell, one that used up its tokens as far as it got.
+rejected cell, one that used up its tokens as far as it got. A cell that the checks cannot judge
+(the CAD kernel fails on it) is rejected like an unsound one, and counted apart; it never ends
+the run.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from csgpt.complete.sampling import FREE, NOT_YET, NOW, Sample, sample_completio
 from csgpt.complete.verdict import cell_fault
 from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import Surface
-from csgpt.errors import ScriptError
+from csgpt.errors import CsgptError, ScriptError
 from csgpt.script import Script, read_completion
 
 __all__ = ["Grown", "grow_candidates"]
@@ -41,6 +43,7 @@ class Grown:
         sample: its text so far (or in full, when ``sample.finished``).
         cells: its cells so far, each of which passed the checks.
         redraws: how many of its steps the checks rejected and were drawn again.
+        unjudged: how many of those the checks could not judge (the CAD kernel failed on the cell).
         gave_up: why it stopped without ending, if it did (``sample`` then ends with the rejected
             step, or where the token limit cut it).
         misses: steps rejected one after the other since its last cell.
@@ -52,6 +55,7 @@ class Grown:
     sample: Sample
     cells: tuple[Cell, ...] = ()
     redraws: int = 0
+    unjudged: int = 0
     gave_up: str | None = None
     misses: int = 0
     earlier: list[tuple[Sample, tuple[Cell, ...]]] = field(default_factory=list)
@@ -89,15 +93,30 @@ class Grown:
             self.misses = 0
 
 
-def _step_problem(text: str, context: Script) -> tuple[str | None, Script | None]:
-    """Why the last cell of ``text`` (a completion of ``context`` ending with a cell line) is unsound, or None."""
+@dataclass(frozen=True)
+class StepProblem:
+    """Why a step was rejected: its reason, and whether the checks could not judge its cell."""
+
+    reason: str
+    unjudged: bool = False
+
+
+def _step_problem(text: str, context: Script) -> tuple[StepProblem | None, Script | None]:
+    """Why the last cell of ``text`` (a completion of ``context`` ending with a cell line) is unsound, or None.
+
+    A cell the checks fail on (a :class:`~csgpt.errors.GeometryError` of the CAD kernel) is a
+    problem of that cell, not of the run.
+    """
     try:
         script = read_completion(text, context)
     except ScriptError as e:
-        return f"it does not parse: {e.reason}", None
+        return StepProblem(f"it does not parse: {e.reason}"), None
     *before, cell = context.cells + script.cells
-    fault = cell_fault(cell, before)
-    return (str(fault) if fault else None), script
+    try:
+        fault = cell_fault(cell, before)
+    except CsgptError as e:
+        return StepProblem(f"its cell cannot be checked: {e}", unjudged=True), script
+    return (StepProblem(str(fault)) if fault else None), script
 
 
 def _uses_all(cells: Sequence[Cell], reuse: Sequence[Surface]) -> bool:
@@ -174,7 +193,9 @@ def grow_candidates(
                 if problem is None and script is not None:
                     row.accept(sample, script.cells)
                 else:
-                    row.reject(sample, problem or "it does not parse", redraws, settled)
+                    if problem is not None and problem.unjudged:
+                        row.unjudged += 1
+                    row.reject(sample, problem.reason if problem else "it does not parse", redraws, settled)
     return rows
 
 

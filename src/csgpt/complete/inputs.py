@@ -1,0 +1,167 @@
+"""The input of a completion: read, written again as the prompt, and checked before any sampling.
+
+A completion builds on its input, and the checks of a candidate take the input's cells as
+sound; so an input whose cells are unbounded, empty or overlapping is refused here, before a
+model is loaded, with what is wrong, rather than completed into a part that ``csgpt check`` calls
+invalid. The input is written again in the script format (numbers to 6 decimals, surfaces
+numbered in order of first use) and read back: that text is the prompt, and a surface the
+rewrite changes past reading (a radius rounded to zero) is refused by its name in the input.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from pathlib import Path
+
+from csgpt.csg import tolerances
+from csgpt.csg.cells import Cell
+from csgpt.csg.surfaces import Surface
+from csgpt.errors import CsgptError, ScriptError, abridged
+from csgpt.script import Script, read_script, read_script_file
+from csgpt.script.writer import write_script
+
+__all__ = ["STEP_SUFFIXES", "check_input", "prompted_input", "read_input", "reuse_surfaces", "source_name"]
+
+STEP_SUFFIXES = (".step", ".stp")
+SHOWN_PROBLEMS = 5
+"""The most problems of an invalid input that its refusal lists."""
+
+_SURFACE_LINE = re.compile(r"S([1-9][0-9]*) = ")
+
+
+def source_name(source: Script | str | Path) -> str:
+    """How messages name the input: its path, or ``<script>`` for text and ``<input>`` for a read script."""
+    if isinstance(source, Script):
+        return "<input>"
+    if isinstance(source, str) and _is_text(source):
+        return "<script>"
+    return str(source)
+
+
+def _is_text(source: str) -> bool:
+    """Whether a string is script text rather than a path: a script has more than one line."""
+    return "\n" in source or "\r" in source
+
+
+def _converted(path: Path) -> Script:
+    from csgpt.convert.isolated import convert_isolated
+    from csgpt.dataset.canonical import at_origin
+
+    return read_script(write_script(at_origin(convert_isolated(path))), str(path))
+
+
+def read_input(source: Script | str | Path) -> Script:
+    """The input part of a completion.
+
+    Args:
+        source: a read script; script text (a string of more than one line); or the path of a
+            script or of a STEP file (``.step``/``.stp``, converted and moved to the origin).
+
+    Raises:
+        CsgptError: the file is missing or a folder, the script does not parse, or the STEP does
+            not convert.
+    """
+    if isinstance(source, Script):
+        return source
+    if isinstance(source, str) and _is_text(source):
+        return read_script(source)
+    path = Path(source)
+    if path.is_dir():
+        raise CsgptError(f"{path} is a folder: give a script (.py) or a STEP file (.step, .stp)")
+    if not path.is_file():
+        raise CsgptError(f"{path}: no such file; give a script (.py) or a STEP file (.step, .stp)")
+    if path.suffix.lower() in STEP_SUFFIXES:
+        return _converted(path)
+    return read_script_file(path)
+
+
+def reuse_surfaces(script: Script, names: Sequence[str] | None) -> tuple[Surface, ...]:
+    """The surfaces a completion must use: those named, or the script's reuse line when ``names`` is None.
+
+    Raises:
+        CsgptError: no surface is named, or a name is not one of the script's surfaces.
+    """
+    if names is None:
+        if not script.reuse:
+            raise CsgptError(
+                "the input has no reuse line: name the surfaces to build on with --reuse S2,S6 "
+                f"(its surfaces are {_span(script)})"
+            )
+        return script.reuse
+    if not names:
+        raise CsgptError("give at least one reuse surface: a completion builds on the surfaces it reuses")
+    missing = [n for n in names if n not in script.names]
+    if missing:
+        listed = ", ".join(abridged(n) for n in missing[:SHOWN_PROBLEMS])
+        more = f" and {len(missing) - SHOWN_PROBLEMS} more" if len(missing) > SHOWN_PROBLEMS else ""
+        raise CsgptError(f"reuse surfaces {listed}{more} are not defined by the input (it defines {_span(script)})")
+    return tuple(dict.fromkeys(script.names[n] for n in names))
+
+
+def _span(script: Script) -> str:
+    return f"S1..S{len(script.names)}" if script.names else "none"
+
+
+def prompted_input(script: Script, reuse: tuple[Surface, ...], source: str) -> tuple[Script, str]:
+    """The input as the prompt writes it, read back, and that text.
+
+    Raises:
+        CsgptError: a reuse surface is used by no cell, or the rewritten input does not read
+            back (a number the format's 6 decimals change too much); the error names ``source``.
+    """
+    used = {s for c in script.cells for s in c.surfaces}
+    idle = [n for n, s in script.names.items() if s in reuse and s not in used]
+    if idle:
+        raise CsgptError(f"reuse surfaces {', '.join(idle)} are defined but no cell of the input uses them")
+    text = write_script(script.cells, reuse)
+    try:
+        return read_script(text, f"{source} (written again)"), text
+    except ScriptError as e:
+        raise CsgptError(_rewrite_refused(script, text, e, source)) from None
+
+
+def _rewrite_refused(script: Script, text: str, error: ScriptError, source: str) -> str:
+    """Why the rewritten input does not read back, naming the surface by its name in the input."""
+    lines = text.splitlines()
+    line = lines[error.line - 1] if 0 < error.line <= len(lines) else ""
+    m = _SURFACE_LINE.match(line)
+    if m is None:
+        return f"{source}: the input, written again in the script format, is refused: {error.reason} (`{line}`)"
+    order = list(dict.fromkeys(s for c in script.cells for s in c.surfaces))
+    names = {s: n for n, s in script.names.items()}
+    name = names.get(order[int(m.group(1)) - 1], f"S{m.group(1)}")
+    return (
+        f"{source}: surface {name} does not keep its meaning at the script format's 6 decimals: written "
+        f"again as `{line}`, {error.reason}; give its numbers so that 6 decimals hold them"
+    )
+
+
+def check_input(cells: Sequence[Cell], source: str) -> None:
+    """Refuse an input part whose cells are unbounded, empty or overlapping.
+
+    Raises:
+        CsgptError: the cells are not a valid part, or cannot be checked; the error lists what is
+            wrong (cells numbered as in the prompt) and names ``source``.
+    """
+    from csgpt.convert.verify import check_cells  # the core, or the CAD kernel for general planes
+
+    try:
+        report = check_cells(cells, contacts=False)
+    except CsgptError as e:
+        raise CsgptError(f"{source}: the input's cells cannot be checked ({e}); fix the input first") from None
+    problems = [f"C{i + 1} is unbounded" for i, bounded in enumerate(report.bounded) if not bounded]
+    problems += [
+        f"C{i + 1} is empty"
+        for i, (bounded, volume) in enumerate(zip(report.bounded, report.volumes))
+        if bounded and volume <= tolerances.VOLUME
+    ]
+    problems += [f"C{i + 1} and C{j + 1} overlap by {v:.4g} mm^3" for (i, j), v in report.overlaps.items()]
+    if not problems:
+        return
+    listed = "; ".join(problems[:SHOWN_PROBLEMS])
+    more = f" (and {len(problems) - SHOWN_PROBLEMS} more)" if len(problems) > SHOWN_PROBLEMS else ""
+    raise CsgptError(
+        f"{source}: the input is not a valid part, so nothing can be built on it: {listed}{more}; "
+        f"fix the input (`csgpt check` shows its cells) and complete it again"
+    )

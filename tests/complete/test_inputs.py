@@ -1,0 +1,148 @@
+"""The input of a completion is checked before a model is loaded: bad settings, paths and parts are refused.
+
+Every refusal here comes before the model is loaded, so these tests name a model folder that
+does not exist: loading it would fail with another message.
+"""
+
+import re
+
+import pytest
+
+from csgpt.cli import main
+from csgpt.complete import complete
+from csgpt.complete.inputs import read_input
+from csgpt.errors import CsgptError
+
+PLANES = (
+    "S1 = openmc.XPlane(x0=0.0)\nS2 = openmc.XPlane(x0=10.0)\nS3 = openmc.YPlane(y0=0.0)\n"
+    "S4 = openmc.YPlane(y0=10.0)\nS5 = openmc.ZPlane(z0=0.0)\nS6 = openmc.ZPlane(z0=10.0)\n"
+)
+BOX = "+S1 & -S2 & +S3 & -S4 & +S5 & -S6"
+VALID = (
+    f"# reuse: S6\nimport openmc\n{PLANES}S7 = openmc.ZPlane(z0=20.0)\n"
+    f"C1 = openmc.Cell(region={BOX})\nC2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S6 & -S7)\n"
+)
+INVALID = {
+    "overlapping": (
+        f"# reuse: S6\nimport openmc\n{PLANES}C1 = openmc.Cell(region={BOX})\nC2 = openmc.Cell(region={BOX})\n",
+        "C1 and C2 overlap by 1000 mm^3",
+    ),
+    "empty": (
+        f"# reuse: S6\nimport openmc\n{PLANES}C1 = openmc.Cell(region={BOX})\n"
+        "C2 = openmc.Cell(region=+S2 & -S1 & +S3 & -S4 & +S5 & -S6)\n",
+        "C2 is empty",
+    ),
+    "unbounded": (
+        f"# reuse: S6\nimport openmc\n{PLANES}C1 = openmc.Cell(region={BOX})\nC2 = openmc.Cell(region=+S6)\n",
+        "C2 is unbounded",
+    ),
+}
+
+
+@pytest.fixture
+def no_model(tmp_path):
+    return tmp_path / "no-model"
+
+
+@pytest.mark.parametrize("kind", INVALID)
+def test_an_invalid_input_is_refused_before_sampling(tmp_path, no_model, kind):
+    text, problem = INVALID[kind]
+    path = tmp_path / f"{kind}.py"
+    path.write_text(text)
+    with pytest.raises(CsgptError) as info:
+        complete(path, model=no_model)
+    message = str(info.value)
+    assert message.startswith(f"{path}: the input is not a valid part") and problem in message
+    assert "csgpt check" in message  # what to do next
+    with pytest.raises(CsgptError, match=re.escape(problem)):
+        complete(text, model=no_model)
+
+
+def test_a_valid_input_goes_on_to_the_model(no_model):
+    with pytest.raises(CsgptError, match="does not exist"):
+        complete(VALID, model=no_model)
+
+
+def test_the_command_exits_2_on_an_invalid_input_and_writes_nothing(tmp_path, no_model, capsys):
+    path = tmp_path / "overlap.py"
+    path.write_text(INVALID["overlapping"][0])
+    out = tmp_path / "out"
+    assert main(["complete", str(path), "-o", str(out), "--model", str(no_model)]) == 2
+    err = capsys.readouterr().err
+    assert "C1 and C2 overlap" in err and "checks passed" not in err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("settings", "messages"),
+    [
+        ({"num_candidates": 0}, ["num_candidates (--num-candidates) must be at least 1, not 0"]),
+        ({"num_candidates": -1}, ["must be at least 1, not -1"]),
+        (
+            {"max_new_tokens": 0, "temperature": -1.0, "redraws": -2},
+            ["max_new_tokens", "temperature", "redraws"],  # every problem at once
+        ),
+        ({"temperature": float("nan")}, ["temperature (--temperature) must be 0 or more"]),
+    ],
+)
+def test_settings_that_cannot_sample_are_refused(no_model, settings, messages):
+    with pytest.raises(CsgptError) as info:
+        complete(VALID, model=no_model, **settings)
+    assert all(m in str(info.value) for m in messages), str(info.value)
+
+
+@pytest.mark.parametrize("value", ["0", "-1"])
+def test_the_command_refuses_no_candidates(tmp_path, no_model, capsys, value):
+    path = tmp_path / "in.py"
+    path.write_text(VALID)
+    assert main(["complete", str(path), "-o", str(tmp_path / "o"), "--model", str(no_model), "--num-candidates", value])
+    assert "--num-candidates" in capsys.readouterr().err
+
+
+def test_a_folder_is_not_called_missing(tmp_path):
+    with pytest.raises(CsgptError, match="is a folder"):
+        read_input(tmp_path)
+    with pytest.raises(CsgptError, match="is a folder"):
+        read_input(str(tmp_path))
+    with pytest.raises(CsgptError, match="no such file"):
+        read_input(tmp_path / "missing.py")
+
+
+def test_a_path_that_names_openmc_is_a_path(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "parts").mkdir()
+    (tmp_path / "parts" / "openmc_plate.py").write_text(VALID)
+    script = read_input("parts/openmc_plate.py")
+    assert len(script.cells) == 2
+    with pytest.raises(CsgptError, match="parts/openmc_missing.py: no such file"):
+        read_input("parts/openmc_missing.py")
+
+
+def test_a_rewritten_input_that_does_not_read_back_is_named_by_its_file(tmp_path, no_model):
+    # A radius the format's 6 decimals write as 0.0: the input reads, its rewrite does not.
+    text = VALID.replace(
+        "S7 = openmc.ZPlane(z0=20.0)\n", "S7 = openmc.ZPlane(z0=20.0)\nS9 = openmc.ZCylinder(r=1e-7)\n"
+    )
+    text = text.replace("+S6 & -S7)", "+S6 & -S7 & -S9)")
+    path = tmp_path / "tiny_radius.py"
+    path.write_text(text)
+    with pytest.raises(CsgptError) as info:
+        complete(path, model=no_model)
+    message = str(info.value)
+    assert message.startswith(f"{path}: surface S9 ") and "radius must be positive" in message
+    assert "<script>" not in message
+
+
+def test_a_huge_reuse_name_is_not_echoed_whole(no_model):
+    name = "S" + "1" * 1_000_000
+    with pytest.raises(CsgptError, match="not defined by the input") as info:
+        complete(VALID, [name], model=no_model)
+    assert len(str(info.value)) < 300
+
+
+def test_a_byte_order_mark_is_allowed(tmp_path, no_model):
+    path = tmp_path / "bom.py"
+    path.write_bytes(b"\xef\xbb\xbf" + VALID.encode())
+    assert read_input(path).reuse  # the reuse line after the mark is read
+    with pytest.raises(CsgptError, match="does not exist"):
+        complete(path, model=no_model)
