@@ -92,8 +92,8 @@ class Browser:
     errors: list[str] = field(default_factory=list)
 
 
-@pytest.fixture
-def browser(tmp_path: Path) -> Iterator[Browser]:
+@contextmanager
+def chromium(profile: Path, extra_flags: tuple[str, ...] = ()) -> Iterator[Browser]:
     """A page of headless Chromium (Debian's, driven by Playwright), or a skip saying what is missing."""
     from csgpt.serve.page import STATIC, built
 
@@ -104,10 +104,10 @@ def browser(tmp_path: Path) -> Iterator[Browser]:
     sync_api = pytest.importorskip("playwright.sync_api", reason="the browser tests need playwright (dev extra)")
     with sync_api.sync_playwright() as p:
         context = p.chromium.launch_persistent_context(
-            str(tmp_path / "profile"),
+            str(profile),
             executable_path=str(CHROMIUM),
             headless=True,
-            args=CHROMIUM_FLAGS,
+            args=[*CHROMIUM_FLAGS, *extra_flags],
             viewport={"width": 1280, "height": 800},
             accept_downloads=True,
         )
@@ -117,6 +117,13 @@ def browser(tmp_path: Path) -> Iterator[Browser]:
             yield opened
         finally:
             context.close()
+
+
+@pytest.fixture
+def browser(tmp_path: Path) -> Iterator[Browser]:
+    """A page of headless Chromium, or a skip saying what is missing."""
+    with chromium(tmp_path / "profile") as opened:
+        yield opened
 
 
 def artifact(name: str) -> Path:

@@ -253,3 +253,107 @@ def test_an_uploaded_step_file_is_converted_and_moved_to_the_origin(client, tmp_
     assert job["status"] == "failed"
     assert job["error"].startswith("bad.step: the STEP file did not convert (unreadable")
     assert "csgpt-serve-" not in job["error"]  # the server's own folders stay its own
+
+
+BOX = """import openmc
+S1 = openmc.XPlane(x0=0.0)
+S2 = openmc.XPlane(x0=10.0)
+S3 = openmc.YPlane(y0=0.0)
+S4 = openmc.YPlane(y0=10.0)
+S5 = openmc.ZPlane(z0=0.0)
+S6 = openmc.ZPlane(z0=10.0)
+C1 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S5 & -S6)
+"""
+
+
+@pytest.mark.parametrize(
+    ("second_cell", "message"),
+    [
+        ("C2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S5 & -S6)\n", "cells C1 and C2 overlap (1000 mm^3 shared)"),
+        ("C2 = openmc.Cell(region=+S2 & -S1 & +S3 & -S4 & +S5 & -S6)\n", "cell C2 is empty"),
+        ("C2 = openmc.Cell(region=+S2 & +S3 & -S4 & +S5 & -S6)\n", "cell C2 is unbounded"),
+    ],
+    ids=["overlapping", "empty", "unbounded"],
+)
+def test_an_invalid_input_part_is_refused_at_once_with_what_is_wrong(client, known_completion, second_cell, message):
+    text = BOX + second_cell
+    for response in (
+        client.post("/api/parts/script", json={"text": text, "name": "twin boxes"}),
+        client.post("/api/parts/upload", files={"file": ("twin boxes", text.encode(), "text/x-python")}),
+        client.post("/api/complete", json={"script": text, "reuse": ["S2"]}),
+    ):
+        assert response.status_code == 422, response.text
+        error = response.json()["error"]
+        assert message in error and "not valid" in error
+    assert known_completion == []  # nothing was completed
+    assert client.get("/api/health").json()["pending"] == {"part": 0, "complete": 0}
+
+
+def test_a_valid_part_of_two_touching_cells_is_accepted(client):
+    text = BOX + "S7 = openmc.XPlane(x0=20.0)\nC2 = openmc.Cell(region=+S2 & -S7 & +S3 & -S4 & +S5 & -S6)\n"
+    assert open_part(client, "/api/parts/script", json={"text": text})["cells"] == 2
+
+
+def test_a_huge_reuse_name_is_not_sent_back_whole(client):
+    huge = "S" + "9" * 1_000_000
+    response = client.post("/api/complete", json={"script": plate(), "reuse": [huge, "S6"]})
+    assert response.status_code == 422
+    error = response.json()["error"]
+    assert "are not defined" in error and "1000001 characters" in error
+    assert len(response.content) < 500
+
+
+def test_a_text_is_refused_at_once_when_the_model_takes_none(known_completion):
+    from types import SimpleNamespace
+
+    no_text = SimpleNamespace(with_text=False, folder="/models/no-text")
+    with TestClient(create_app(model=no_text)) as client:
+        assert client.get("/api/health").json()["accepts_text"] is False
+        response = client.post("/api/complete", json={"script": plate(), "reuse": ["S6"], "text": "boss on top"})
+        assert response.status_code == 422
+        assert "trained without texts" in response.json()["error"]
+        assert known_completion == []
+
+
+@pytest.fixture
+def held_completion(monkeypatch: pytest.MonkeyPatch):
+    """Completions that wait at their first stage until released; returns (started, release, seen)."""
+    import threading
+
+    from csgpt.serve.completion import Completer
+    from tests.serve.conftest import known_outcome
+
+    started, release = threading.Event(), threading.Event()
+    seen: list[list[str]] = []
+
+    def complete(self, script, reuse, text, settings, report=None):
+        seen.append(list(reuse))
+        report("sampling 1 candidates", None)
+        started.set()
+        release.wait(10)
+        report("checking the candidates", None)  # where a cancelled completion stops
+        return known_outcome(script, list(reuse), text)
+
+    monkeypatch.setattr(Completer, "complete", complete)
+    return started, release, seen
+
+
+def test_a_queued_and_a_running_completion_can_be_cancelled(client, held_completion):
+    started, release, seen = held_completion
+    body = {"script": plate(), "reuse": ["S6"]}
+    running = client.post("/api/complete", json=body).json()
+    queued = client.post("/api/complete", json=body).json()
+    assert started.wait(10)
+    answer = client.post(f"/api/jobs/{queued['id']}/cancel")
+    assert answer.status_code == 200 and answer.json()["status"] == "cancelled"
+    answer = client.post(f"/api/jobs/{running['id']}/cancel")
+    assert answer.status_code == 200 and answer.json()["stage"] == "cancelling"
+    release.set()
+    running, queued = wait_job(client, running), wait_job(client, queued)
+    assert running["status"] == queued["status"] == "cancelled"
+    assert "result" not in running and running["error"] is None
+    assert len(seen) == 1  # the queued one never ran
+    assert client.get(f"/api/jobs/{running['id']}/download/script").status_code == 404
+    assert client.get("/api/health").json()["pending"]["complete"] == 0
+    assert client.post("/api/jobs/000000000000000000000000/cancel").status_code == 404
+    assert client.post("/api/jobs/..%2f/cancel").status_code == 404

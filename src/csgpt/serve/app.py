@@ -2,7 +2,8 @@
 
 The API, all JSON unless a file is downloaded:
 
-* ``GET /api/health``: whether the server is up, the model loaded, and how many jobs wait;
+* ``GET /api/health``: whether the server is up, the model loaded, whether a request may carry a
+  text, and how many jobs wait;
 * ``GET /api/examples``: the bundled example parts;
 * ``POST /api/parts/example`` ``{"name", "cells"}``, ``POST /api/parts/script`` ``{"text", "name"}``
   and ``POST /api/parts/upload`` (a multipart ``file``: a script or a STEP file): open a part;
@@ -10,10 +11,15 @@ The API, all JSON unless a file is downloaded:
 * ``POST /api/complete`` ``{"script", "reuse", "text", ...}``: complete a part; 202 with a job
   whose result is the completion, its checks and the meshes of input and completion;
 * ``GET /api/jobs/{id}``: a job's status, stage and place in the queue, and its result when done;
+* ``POST /api/jobs/{id}/cancel``: cancel a job (at once when queued, at its next stage when running);
 * ``GET /api/jobs/{id}/download/{script|step|stl}``: the completed part (input and completion) as a file.
 
 Bad input is answered 4xx with ``{"error": message}`` (a script the reader refuses: 422 with the
-reader's message and place); a job that fails keeps its error for the page to show. Parts are
+reader's message and place; a part with an unbounded or empty cell, or overlapping cells: 422
+saying which); a job that fails keeps its error for the page to show. The server answers only
+to loopback names and the address it listens on, refuses cross-origin requests that change
+anything, and sends the usual security headers (:mod:`csgpt.serve.security`); ``/docs`` and
+``/openapi.json`` are off unless :attr:`ServeOptions.api_docs` turns them on. Parts are
 opened in one lane of worker threads and completions run in another (:mod:`csgpt.serve.jobs`),
 so the event loop only ever waits on the network.
 """
@@ -52,12 +58,15 @@ from csgpt.serve.parts import (
     script_part,
     step_part,
 )
+from csgpt.serve.security import Door
 
 __all__ = ["ServeOptions", "create_app"]
 
 JOB_ID = re.compile(r"[0-9a-f]{24}")
 MAX_TEXT = 300
 MAX_REUSE = 64
+MAX_NAME_SHOWN = 20
+"""The most characters of a name that an error message repeats."""
 
 
 @dataclass(frozen=True)
@@ -71,6 +80,9 @@ class ServeOptions:
         max_new_tokens: the most new tokens a request may ask for.
         keep_jobs: finished jobs (and their results) held in memory; the oldest go first.
         max_pending: jobs one lane may hold queued or running before it answers 503.
+        hosts: Host names to answer to besides loopback names and the address the server listens
+            on (the name ``--host`` gives, when it is a name).
+        api_docs: serve the API's documentation at ``/docs`` and its schema at ``/openapi.json``.
     """
 
     limits: UploadLimits = field(default_factory=UploadLimits)
@@ -79,6 +91,8 @@ class ServeOptions:
     max_new_tokens: int = 2048
     keep_jobs: int = 100
     max_pending: int = 64
+    hosts: tuple[str, ...] = ()
+    api_docs: bool = False
 
 
 class ExampleRequest(BaseModel):
@@ -140,6 +154,7 @@ def _completion_result(outcome: CompletionOutcome, name: str, reuse: list[str], 
         "reuse": reuse,
         "text": text,
         "cells": {"input": len(inputs), "output": len(added)},
+        "model": outcome.model,
         "completion_script": outcome.completion_script,
         "full_script": outcome.full_script,
         "mesh": mesh_payload((*inputs, *added), names, len(inputs), colors),
@@ -152,8 +167,10 @@ def create_app(model: object | str | Path | None = None, options: ServeOptions |
     """The app, with its own job queue and model.
 
     Args:
-        model: a model from :func:`csgpt.complete.load_model`, the folder of one, or ``None`` for
-            the shipped models; a folder or the shipped models load on the first completion.
+        model: a model from :func:`csgpt.complete.load_model`, the folder of one, the shipped
+            models as :meth:`Completer.load` returns them, or ``None`` for the shipped models; a
+            folder or the shipped models load on the first completion. With the shipped models a
+            request with a text is completed by the text model, one without by the no-text model.
         options: limits and defaults (:class:`ServeOptions`).
     """
     options = options or ServeOptions()
@@ -166,7 +183,15 @@ def create_app(model: object | str | Path | None = None, options: ServeOptions |
         yield
         jobs.close()
 
-    app = FastAPI(title="csgpt", description=__doc__, lifespan=lifespan)
+    docs = options.api_docs
+    app = FastAPI(
+        title="csgpt",
+        description=__doc__,
+        lifespan=lifespan,
+        docs_url="/docs" if docs else None,
+        redoc_url="/redoc" if docs else None,
+        openapi_url="/openapi.json" if docs else None,
+    )
     app.state.jobs, app.state.completer, app.state.options = jobs, completer, options
 
     @app.exception_handler(CsgptError)
@@ -266,6 +291,8 @@ def create_app(model: object | str | Path | None = None, options: ServeOptions |
         part = script_part(request.script, "<input>")
         reuse = _check_reuse(request.reuse, part.script)
         text = _check_text(request.text)
+        if text is not None and completer.accepts_text is False:
+            raise CsgptError(f"the model ({completer.source}) was trained without texts: leave out the text")
         settings = _settings(request, options)
         name = display_name(request.name, "part")
 
@@ -282,6 +309,13 @@ def create_app(model: object | str | Path | None = None, options: ServeOptions |
         if job is None:
             return _error(404, "no such job: it never was, or its result was dropped to make room")
         return JSONResponse(_job_json(job, jobs, with_result=True))
+
+    @app.post("/api/jobs/{job_id}/cancel")
+    def cancel(job_id: str) -> JSONResponse:
+        job = jobs.cancel(job_id) if JOB_ID.fullmatch(job_id) else None
+        if job is None:
+            return _error(404, "no such job: it never was, or its result was dropped to make room")
+        return JSONResponse(_job_json(job, jobs))
 
     @app.get("/api/jobs/{job_id}/download/{fmt}")
     def download(job_id: str, fmt: str) -> Response:
@@ -300,6 +334,7 @@ def create_app(model: object | str | Path | None = None, options: ServeOptions |
         )
 
     app.add_middleware(BodyLimit, max_bytes=options.limits.step_bytes + 65_536)
+    app.add_middleware(Door, hosts=options.hosts)  # outermost: a refused request is never read
     return app
 
 
@@ -339,8 +374,14 @@ def _check_reuse(reuse: list[str], script: Script) -> list[str]:
         raise CsgptError("pick at least one surface to build on: a completion reuses surfaces of the part")
     unknown = [name for name in reuse if name not in script.names]
     if unknown:
-        raise ScriptError(f"reuse surfaces {', '.join(unknown[:5])} are not defined in the part", 1, 1, "<reuse>")
+        shown = ", ".join(_shown_name(name) for name in unknown[:5]) + (" ..." if len(unknown) > 5 else "")
+        raise ScriptError(f"reuse surfaces {shown} are not defined in the part", 1, 1, "<reuse>")
     return list(dict.fromkeys(reuse))
+
+
+def _shown_name(name: str) -> str:
+    """A name as an error message repeats it: cut short when long, so a huge name is not sent back whole."""
+    return name if len(name) <= MAX_NAME_SHOWN else f"{name[:MAX_NAME_SHOWN]}... ({len(name)} characters)"
 
 
 def _check_text(text: str | None) -> str | None:

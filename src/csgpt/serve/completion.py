@@ -2,6 +2,9 @@
 
 Everything the server needs from a completion goes through :class:`Completer` and comes back as
 a :class:`CompletionOutcome`, so a change in the completion API is met here and nowhere else.
+Without a model of its own the server completes as ``csgpt complete`` does: with the shipped
+text model when a request has a text, with the shipped no-text model when it has none
+(:class:`ShippedModels`).
 The completion's cells are read back from its text with the safe reader, against the input as
 the completion saw it, so their surface names continue the input's.
 """
@@ -17,7 +20,7 @@ from csgpt.errors import CsgptError
 from csgpt.script import Script
 from csgpt.serve.jobs import Report
 
-__all__ = ["CompletionOutcome", "CompletionSettings", "Completer"]
+__all__ = ["CompletionOutcome", "CompletionSettings", "Completer", "ShippedModels"]
 
 
 @dataclass(frozen=True)
@@ -49,6 +52,7 @@ class CompletionOutcome:
         checks: what was checked for the best candidate, and whether it passed.
         candidates: each candidate's log-probability, whether it passed, and its problems.
         why_none: why no candidate passed, when none did.
+        model: the folder of the model that completed it.
     """
 
     input: Script
@@ -58,18 +62,45 @@ class CompletionOutcome:
     checks: dict[str, bool] = field(default_factory=dict)
     candidates: tuple[dict[str, Any], ...] = ()
     why_none: str | None = None
+    model: str | None = None
 
     @property
     def passed(self) -> bool:
         return self.completion is not None
 
 
+@dataclass(frozen=True)
+class ShippedModels:
+    """The models that ship with csgpt, loaded: what :meth:`Completer.load` returns when it has no folder.
+
+    Attributes:
+        no_text: the model for prompts without a text.
+        text: the model for prompts with a text, or ``None`` when this installation ships none.
+    """
+
+    no_text: object
+    text: object | None = None
+
+    def for_text(self, text: str | None) -> object:
+        """The model that completes a prompt with (or without) this text.
+
+        Raises:
+            CsgptError: a text is given and no text model ships.
+        """
+        if text is None:
+            return self.no_text
+        if self.text is None:
+            raise CsgptError("this installation ships no text model: leave out the text")
+        return self.text
+
+
 class Completer:
-    """Completes parts with one model, loaded on first use and kept.
+    """Completes parts with one model (or the shipped pair), loaded on first use and kept.
 
     Args:
-        model: a model from :func:`csgpt.complete.load_model`, the folder of one, or ``None`` for
-            the models that ship with csgpt (one for prompts with a text, one for those without).
+        model: a model from :func:`csgpt.complete.load_model`, the folder of one, the loaded
+            :class:`ShippedModels`, or ``None`` for the models that ship with csgpt (one for
+            prompts with a text, one for those without).
     """
 
     def __init__(self, model: object | str | Path | None = None) -> None:
@@ -89,13 +120,17 @@ class Completer:
     @property
     def source(self) -> str:
         """Where the model comes from, in words."""
+        if isinstance(self._model, ShippedModels) or (self._model is None and self._source is None):
+            return "the shipped models"
         if self._model is not None:
             return str(getattr(self._model, "folder", "a model loaded by the caller"))
-        return "the shipped models" if self._source is None else str(self._source)
+        return str(self._source)
 
     @property
     def accepts_text(self) -> bool | None:
         """Whether a request may carry a text (None: not known until the model is loaded)."""
+        if isinstance(self._model, ShippedModels):
+            return self._model.text is not None
         if self._model is not None:
             return bool(getattr(self._model, "with_text", False))
         if self._source is None:
@@ -103,7 +138,10 @@ class Completer:
         return None
 
     def load(self) -> object:
-        """Load the model now (the shipped models: the one without texts, and the text one if it ships).
+        """Load the model now; the shipped models are both loaded, and returned as :class:`ShippedModels`.
+
+        What it returns may be given to a new :class:`Completer` (or :func:`csgpt.serve.create_app`),
+        which then completes as this one does.
 
         Raises:
             CsgptError: completion is not installed, or the model cannot be loaded.
@@ -113,13 +151,17 @@ class Completer:
             return self._model
         if self._source is not None:
             self._model = api.load_model(self._source)
-            self._used = True
-            return self._model
-        model = api.load_model(None, with_text=False)
-        if api.default_model_dir(True).is_dir():
-            api.load_model(None, with_text=True)
+        else:
+            text = api.load_model(None, with_text=True) if api.default_model_dir(True).is_dir() else None
+            self._model = ShippedModels(api.load_model(None, with_text=False), text)
         self._used = True
-        return model
+        return self._model
+
+    def _model_for(self, text: str | None) -> object:
+        """What :func:`csgpt.complete.complete` is given as its model for a request with (or without) a text."""
+        if isinstance(self._model, ShippedModels):
+            return self._model.for_text(text)
+        return self._model if self._model is not None else self._source
 
     def complete(
         self,
@@ -144,7 +186,7 @@ class Completer:
             script,
             reuse=list(reuse),
             text=text,
-            model=self._model if self._model is not None else self._source,
+            model=self._model_for(text),
             num_candidates=settings.num_candidates,
             temperature=settings.temperature,
             max_new_tokens=settings.max_new_tokens,
@@ -153,6 +195,7 @@ class Completer:
         )
         self._used = True
         context = result.input  # read from input_script by the completion: its names are the script's
+        model = str(result.settings.get("model")) if result.settings.get("model") else None
         candidates = tuple(
             {
                 "passed": bool(c.passed),
@@ -163,7 +206,7 @@ class Completer:
             for c in result.candidates
         )
         if result.best is None:
-            return CompletionOutcome(context, None, None, None, {}, candidates, result.why_none())
+            return CompletionOutcome(context, None, None, None, {}, candidates, result.why_none(), model)
         completion_text = result.completion_script()
         completion = result.best.script  # the candidate as the checks read it
         return CompletionOutcome(
@@ -173,6 +216,7 @@ class Completer:
             result.full_script(),
             {str(k): bool(v) for k, v in result.checks.items()},
             candidates,
+            model=model,
         )
 
 

@@ -1,8 +1,10 @@
 """Parts the page can open: bundled examples, uploaded scripts (parsed, never run) and STEP files.
 
-Every part is brought to the script format's canonical form (written by
-:func:`csgpt.script.write_script` and read back), so the surface names the page shows are the
-names the completion sees. A script's ``# reuse:`` and ``# text:`` lines, if it has them, become
+Every part is checked exactly first (:func:`csgpt.convert.verify.check_cells`): a part with an
+unbounded or empty cell, or with cells that overlap, is refused with what is wrong, since no
+completion of it could pass the checks. It is then brought to the script format's canonical form
+(written by :func:`csgpt.script.write_script` and read back), so the surface names the page
+shows are the names the completion sees. A script's ``# reuse:`` and ``# text:`` lines, if it has them, become
 the page's first picks and text. A STEP file is converted by :mod:`csgpt.convert` in a worker
 process under a time limit, in a temporary folder of the server's own; nothing a request names
 is ever used as a path.
@@ -17,19 +19,25 @@ from pathlib import Path
 
 from csgpt.convert.convert import ConvertOptions
 from csgpt.convert.isolated import SINGLE_FILE
+from csgpt.convert.verify import check_cells
+from csgpt.csg import tolerances
+from csgpt.csg.cells import Cell
 from csgpt.csg.volume import is_bounded
 from csgpt.errors import CsgptError
 from csgpt.examples import EXAMPLES
 from csgpt.script import Limits, Script, read_script, write_script
 from csgpt.serve.jobs import Report
+from csgpt.serve.mesh import KERNEL_LOCK
 
 __all__ = [
+    "InvalidPart",
     "LoadedPart",
     "UploadLimits",
     "display_name",
     "example_part",
     "examples",
     "is_step",
+    "part_problems",
     "script_part",
     "step_part",
 ]
@@ -46,6 +54,49 @@ class UploadLimits:
 
     script_bytes: int = Limits().max_chars
     step_bytes: int = 20_000_000
+
+
+class InvalidPart(CsgptError):
+    """A part that the exact checks find invalid: an unbounded or empty cell, or cells that overlap.
+
+    Attributes:
+        name: the part's name.
+        problems: what is wrong, one phrase each (cells named ``C1``, ``C2``... in part order).
+    """
+
+    def __init__(self, name: str, problems: list[str]) -> None:
+        self.name, self.problems = name, tuple(problems)
+        super().__init__(f"{name}: the part is not valid: {'; '.join(problems)}; fix the part before completing it")
+
+
+def part_problems(cells: tuple[Cell, ...]) -> list[str]:
+    """What the exact checks find wrong with the cells (empty when nothing): unbounded, empty, overlapping.
+
+    Raises:
+        CsgptError: the checks cannot judge the part (a surface kind they do not handle, a kernel failure).
+    """
+    unbounded = [f"C{i + 1}" for i, cell in enumerate(cells) if not is_bounded(cell)]
+    if unbounded:  # the other checks measure volumes, which an unbounded cell has none of
+        return [f"{_cells(unbounded)} unbounded: only finite parts can be shown"]
+    if all(c.core_supported for c in cells):
+        check = check_cells(cells)
+    else:
+        with KERNEL_LOCK:  # general cylinders are checked on the CAD kernel
+            check = check_cells(cells)
+    problems = []
+    empty = [f"C{i + 1}" for i, v in enumerate(check.volumes) if v <= tolerances.VOLUME]
+    if empty:
+        problems.append(f"{_cells(empty)} empty (no volume)")
+    for (i, j), volume in list(check.overlaps.items())[:10]:
+        problems.append(f"cells C{i + 1} and C{j + 1} overlap ({volume:.6g} mm^3 shared)")
+    if len(check.overlaps) > 10:
+        problems.append(f"and {len(check.overlaps) - 10} more overlapping pairs")
+    return problems
+
+
+def _cells(names: list[str]) -> str:
+    shown = ", ".join(names[:10]) + (f" and {len(names) - 10} more" if len(names) > 10 else "")
+    return f"cell {shown} is" if len(names) == 1 else f"cells {shown} are"
 
 
 @dataclass(frozen=True)
@@ -82,14 +133,15 @@ def examples() -> list[dict[str, object]]:
 
 
 def _canonical(script: Script, name: str) -> LoadedPart:
-    """The part written in canonical form and read back, its cells checked to be finite.
+    """The part written in canonical form and read back, once the exact checks find it valid.
 
     Raises:
-        CsgptError: a cell is unbounded, or a surface kind the checks do not handle.
+        InvalidPart: a cell is unbounded or empty, or two cells overlap.
+        CsgptError: the checks cannot judge the part.
     """
-    unbounded = [f"C{i + 1}" for i, cell in enumerate(script.cells) if not is_bounded(cell)]
-    if unbounded:
-        raise CsgptError(f"{name}: cells {', '.join(unbounded)} are unbounded: only finite parts can be shown")
+    problems = part_problems(script.cells)
+    if problems:
+        raise InvalidPart(name, problems)
     text = write_script(script.cells)
     canonical = read_script(text, name)
     by_surface = {s: n for n, s in canonical.names.items()}  # the writer names each surface once
