@@ -17,7 +17,7 @@ from csgpt.csg import Part, cell_volume, check_part
 from csgpt.csg.aligned import align
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.shapes import box, capped_cylinder, cylinder
-from csgpt.csg.surfaces import Plane, ZPlane
+from csgpt.csg.surfaces import Cylinder, Plane, YPlane, ZPlane
 from csgpt.errors import CsgptError, GeometryError, UnsupportedSurfaceError
 from csgpt.examples import EXAMPLES
 
@@ -42,6 +42,8 @@ SETTINGS = settings(max_examples=30, deadline=None, suppress_health_check=[Healt
             0,
             "plate with a through hole, 4 pins on top and 2 upright plates (1 with a through hole) on top",
         ),
+        ("chamfered_block", 1, "wedge on top"),
+        ("chamfered_block", 0, "plate with a through hole and 3 chamfers and wedge on top"),
     ],
 )
 def test_notes_on_the_examples(name, cut, text):
@@ -219,7 +221,31 @@ def test_bad_outputs_are_clear_errors():
     with pytest.raises(GeometryError, match="C2 is unbounded"):
         describe((box((0, 0, 0), (1, 1, 1)),), (Cell((Halfspace(ZPlane(1.0), 1),)),))
     with pytest.raises(UnsupportedSurfaceError):
-        describe((), (Cell(box((0, 0, 0), (1, 1, 1)).halfspaces + (Halfspace(Plane(1, 1, 0, 1), -1),)),))
+        describe((), (Cell(box((0, 0, 0), (1, 1, 1)).halfspaces + (Halfspace(Cylinder(0, 0, 0, 0.5, 1, 1, 0), -1),)),))
+
+
+def test_tilted_planes_make_wedges_chamfers_and_sloped_faces():
+    block = box((0, 0, 0), (40, 30, 20))
+    # a wedge that only its slope closes (no plane above it, none at its thin end)
+    ramp = Cell(tuple(h for h in block.halfspaces if h.sense > 0) + (Halfspace(YPlane(30), -1),))
+    ramp = Cell(ramp.halfspaces + (Halfspace(Plane(0.447214, 0.0, 0.894427, 17.888544), -1),))  # x + 2 z < 40
+    assert describe((), (ramp,)) == "wedge"
+    corner = Cell(block.halfspaces + (Halfspace(Plane(0.57735, 0.57735, 0.57735, 46.188), -1),))  # x + y + z < 80
+    assert describe((), (corner,)) == "block with a chamfer"
+    deep = Cell(block.halfspaces + (Halfspace(Plane(0.707107, 0.0, 0.707107, 24.748737), -1),))  # x + z < 35
+    assert describe((), (deep,)) == "block with a sloped face"
+    # a tilted plane that takes nothing away is no chamfer; one that halves the box makes it a wedge
+    beside = Cell(block.halfspaces + (Halfspace(Plane(0.6, 0.0, 0.8, 100.0), -1),))
+    assert describe((), (beside,)) == "block"
+    halved = Cell(block.halfspaces + (Halfspace(Plane(0.447214, 0.0, 0.894427, 17.888544), -1),))
+    assert describe((), (halved,)) == "wedge"
+
+
+def test_two_chamfered_tiles_are_not_merged():
+    left = Cell(box((0, 0, 0), (20, 20, 5)).halfspaces + (Halfspace(Plane(0.6, 0.0, -0.8, -3.2), 1),))
+    right = Cell(box((20, 0, 0), (40, 20, 5)).halfspaces + (Halfspace(Plane(0.6, 0.0, 0.8, 27.2), -1),))
+    assert describe((), (left, right)) == "plate with a chamfer and plate with a chamfer on the side"
+    assert describe((), (box((0, 0, 0), (20, 20, 5)), box((20, 0, 0), (40, 20, 5)))) == "plate"
 
 
 def test_stepped_bosses_on_a_drilled_plate():

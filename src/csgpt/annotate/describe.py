@@ -11,6 +11,10 @@ The note names what the output is made of ("plate with 2 through holes", "4 pins
   volume, or else a rounded block. A stepped piece is a stepped shaft when at least as long as
   its largest diameter, else a stepped boss on its end face or a stepped disc, with its count of
   diameters ("stepped shaft, 3 diameters").
+- *Tilted planes.* A piece of planes that its tilted planes cut to half its box or less is a
+  wedge; a box cut less has its chamfers and sloped faces as details ("plate with a through
+  hole and 3 chamfers"). Cylinders that tilted planes cut are named as if the planes were not
+  there.
 - *Placement.* "on top" or "underneath" when the piece rests across a z plane on what it is
   attached to (from above or from below, not both); else "on the side" (across an x or y plane),
   "in a round cutout" or "around a cylinder", when it touches in that one way only.
@@ -170,7 +174,12 @@ def _noun(piece: Piece) -> tuple[str, list[str]]:
     bored = "bore" in holes
     details = _hole_details(holes)
     if piece.shape == "box":
+        for cut in ("chamfer", "sloped face"):
+            if piece.cuts.count(cut):
+                details.append(_a(piece.cuts.count(cut), cut))
         return _box_noun(piece), details
+    if piece.shape == "wedge":
+        return "wedge", details
     if piece.shape == "cylinder":
         assert piece.circle is not None
         length, diameter = piece.size(piece.circle.axis), 2.0 * piece.circle.r

@@ -11,6 +11,11 @@ What :mod:`csgpt.annotate.describe` puts into words, decided by exact geometry (
   when it takes nothing away. A hole is *through* when nothing of the whole part covers it just
   beyond either end of the cell, *blind* when one end is covered all over and the other not at
   all; any other hole is just a hole. A through hole coaxial with a whole cylinder is its bore.
+- *Tilted cuts.* A piece of planes whose tilted planes cut its box (the box of all its planes)
+  to about half of it or less (:data:`WEDGE`) is a *wedge*; otherwise each tilted plane that cuts the box is a
+  *chamfer* when it takes at most :data:`CHAMFER` of the box away, else a *sloped face*. These
+  shares are volumes of convex polytopes, exact (:mod:`csgpt.render.polytope`). A piece with
+  tilted cuts is never merged with another.
 - *Touches.* How a piece touches what it is attached to: the input, and the output pieces
   larger than itself (a boss sits on a plate, not the plate under the boss). Across a z plane
   from above or below, across an x or y plane, across a plane perpendicular to its own cylinder
@@ -27,14 +32,33 @@ from csgpt.csg import tolerances
 from csgpt.csg.aligned import AlignedCell, Circle, align
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.contact import contact_area
-from csgpt.csg.surfaces import AxisPlane, Surface, XCylinder, XPlane, YCylinder, YPlane, ZCylinder, ZPlane, coincide
+from csgpt.csg.surfaces import (
+    AxisPlane,
+    Plane,
+    Surface,
+    XCylinder,
+    XPlane,
+    YCylinder,
+    YPlane,
+    ZCylinder,
+    ZPlane,
+    coincide,
+)
 from csgpt.csg.volume import cell_volume, overlap_volume, slice_area
 from csgpt.errors import CsgptError, GeometryError
+from csgpt.render.polytope import region_box, region_of, region_volume
 
-__all__ = ["SAME", "Piece", "contacts", "read_pieces", "solid_halfspaces"]
+__all__ = ["CHAMFER", "SAME", "WEDGE", "Piece", "contacts", "read_pieces", "solid_halfspaces"]
 
 SAME = 1e-6
 """Relative tolerance on lengths, and on the share of a hole's end that is covered."""
+
+WEDGE = 0.51
+"""A piece of planes is a wedge when its tilted planes keep at most this share of its box: half,
+as a box cut corner to corner keeps, with room for planes written to 6 decimals."""
+
+CHAMFER = 0.2
+"""A tilted plane is a chamfer when it takes at most this share of the piece's box away."""
 
 _CYLINDERS = (XCylinder, YCylinder, ZCylinder)
 _PLANES = (XPlane, YPlane, ZPlane)
@@ -46,7 +70,8 @@ class Piece:
 
     Attributes:
         cells: indices of its cells among the output cells.
-        shape: ``box`` (planes only), ``cylinder`` (a whole circle, capped by two planes across
+        shape: ``box`` (planes only), ``wedge`` (planes, tilted ones keeping at most
+            :data:`WEDGE` of the box), ``cylinder`` (a whole circle, capped by two planes across
             its axis), ``stepped`` (coaxial cylinders end to end), ``partial`` (a circle its
             planes cut), or ``other``.
         lo, hi: its bounding box.
@@ -57,6 +82,7 @@ class Piece:
         volume: its exact volume (mm^3).
         touches: how it touches what it is attached to: ``top``, ``bottom``, ``side`` (across a
             plane), ``end`` (across a plane perpendicular to its cylinder), ``in``, ``around``.
+        cuts: what each tilted plane that cuts a ``box`` piece is: ``chamfer`` or ``sloped face``.
     """
 
     cells: list[int]
@@ -68,6 +94,7 @@ class Piece:
     holes: dict[Circle, str] = field(default_factory=dict)
     volume: float = 0.0
     touches: set[str] = field(default_factory=set)
+    cuts: tuple[str, ...] = ()
 
     def size(self, axis: int) -> float:
         return self.hi[axis] - self.lo[axis]
@@ -103,11 +130,32 @@ def _planes_cut_circle(cell: AlignedCell, c: Circle) -> bool:
     )
 
 
+def _tilted_piece(index: int, cell: Cell, volume: float) -> Piece:
+    """A piece of planes, some of them tilted: a wedge, or a box with chamfers and sloped faces."""
+    planes = [h for h in cell.halfspaces if isinstance(h.surface, (AxisPlane, Plane))]
+    axis_planes = [h for h in planes if isinstance(h.surface, AxisPlane)]
+    tilted = [h for h in planes if isinstance(h.surface, Plane)]
+    box = region_box(region_of(planes))
+    lo, hi = [iv[0] for iv in box], [iv[1] for iv in box]
+    bounds = [Halfspace(_PLANES[k](lo[k]), 1) for k in range(3)] + [Halfspace(_PLANES[k](hi[k]), -1) for k in range(3)]
+    whole = math.prod(b - a for a, b in box)
+    if region_volume(region_of([*axis_planes, *bounds, *tilted])) <= WEDGE * whole:
+        return Piece([index], "wedge", lo, hi, volume=volume)
+    cuts = []
+    for h in tilted:
+        taken = whole - region_volume(region_of([*bounds, h]))
+        if taken > SAME * whole:
+            cuts.append("chamfer" if taken <= CHAMFER * whole else "sloped face")
+    return Piece([index], "box", lo, hi, volume=volume, cuts=tuple(cuts))
+
+
 def _piece(index: int, cell: Cell) -> Piece:
     aligned = align(cell)
     lo, hi = _box_of(aligned)
     volume = cell_volume(cell)
     inside = list(dict.fromkeys(aligned.inside))
+    if not inside and any(isinstance(s, Plane) for s in cell.surfaces):
+        return _tilted_piece(index, cell, volume)
     if not inside or _cylinders_cut_nothing(cell, aligned):
         lo, hi = [iv[0] for iv in aligned.planes], [iv[1] for iv in aligned.planes]
         return Piece([index], "box", lo, hi, volume=volume)
@@ -201,7 +249,7 @@ def _classify_holes(piece: Piece, cells: Sequence[Cell], offset: int) -> None:
 
 def _merge(a: Piece, b: Piece) -> Piece | None:
     """The two pieces as one box or one cylinder, if they join face to face into one."""
-    if a.shape != b.shape or a.shape not in ("box", "cylinder") or a.circle != b.circle:
+    if a.shape != b.shape or a.shape not in ("box", "cylinder") or a.circle != b.circle or a.cuts or b.cuts:
         return None
     scale = max(max(a.size(k), b.size(k)) for k in range(3))
     differ = [k for k in range(3) if not (_close(a.lo[k], b.lo[k], scale) and _close(a.hi[k], b.hi[k], scale))]

@@ -53,11 +53,12 @@ NOUNS = (
     "quarter cylinder",
     "rounded block",
     "curved piece",
+    "wedge",
 )
 """Every noun :mod:`csgpt.annotate.describe` names a piece with."""
 
-HOLES = ("through hole", "blind hole", "curved cutout", "hole")
-"""The hole kinds it names (longest first, so ``hole`` matches last)."""
+HOLES = ("through hole", "blind hole", "curved cutout", "hole", "chamfer", "sloped face")
+"""The hole kinds it names (longest first, so ``hole`` matches last), and the tilted cuts of a box."""
 
 PLACEMENTS = ("on top", "underneath", "on the side", "in a round cutout", "around a cylinder")
 """The placements it names."""

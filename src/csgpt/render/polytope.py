@@ -70,7 +70,7 @@ def corners(region: Region) -> NDArray[np.float64]:
     det = np.linalg.det(a)
     ok = np.abs(det) > 1e-12
     points = np.linalg.solve(a[ok], offsets[triples[ok]][..., None])[..., 0]
-    slack = tolerances.LENGTH * (1.0 + np.abs(points).max(axis=1, initial=0.0))
+    slack = 1e-9 * (1.0 + np.abs(points).max(axis=1, initial=0.0))  # round-off only: a corner just outside is out
     inside = np.all(points @ normals.T <= offsets + slack[:, None], axis=1)
     return np.asarray(points[inside], dtype=float)
 
