@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from csgpt.convert.convert import ConvertOptions, convert_one
-from csgpt.convert.runner import MANIFEST, convert_all, read_manifest
+from csgpt.convert.runner import MANIFEST, convert_all, read_manifest, step_files
 from csgpt.csg import Part, check_part
 from csgpt.examples import EXAMPLES
 from csgpt.script import read_script_file
@@ -88,7 +88,9 @@ def test_a_killed_run_resumes_without_loss_or_repeats(example_steps, tmp_path):
 def test_a_cut_manifest_line_is_dropped(tmp_path):
     record = {"source": "a.step", "part_id": "a", "status": "converted"}
     (tmp_path / MANIFEST).write_text(json.dumps(record) + "\n" + '{"source": "b.st')
-    assert read_manifest(tmp_path) == [record]
+    problems = []
+    assert read_manifest(tmp_path, problems) == [record]
+    assert problems == [f"{tmp_path / MANIFEST}:2: a last line cut short (a stopped run); dropped"]
     assert (tmp_path / MANIFEST).read_text() == json.dumps(record) + "\n"
 
 
@@ -106,3 +108,76 @@ def test_ray_executor_runs_the_same_function(example_steps, tmp_path):
     local = convert_one(files[0], tmp_path / "local")
     ray_record = next(r for r in read_manifest(tmp_path) if r["source"] == str(files[0]))
     assert Path(ray_record["output"]).read_text() == Path(local.output).read_text()
+
+
+def _records(*sources):
+    return [{"source": s, "part_id": Path(s).stem, "status": "converted"} for s in sources]
+
+
+def test_a_corrupt_line_inside_the_manifest_is_skipped_and_said_and_the_records_after_it_kept(tmp_path):
+    first, second, third = _records("/p/a.step", "/p/b.step", "/p/c.step")
+    text = json.dumps(first) + "\n" + '{"source": "/p/x.st\x00\x00 garbage\n' + "[1, 2]\n" + json.dumps(second) + "\n"
+    text += json.dumps(third) + "\n"
+    (tmp_path / MANIFEST).write_text(text)
+    problems = []
+    assert read_manifest(tmp_path, problems) == [first, second, third]
+    assert problems == [
+        f"{tmp_path / MANIFEST}:2: not JSON; line skipped",
+        f"{tmp_path / MANIFEST}:3: not a record with source, part_id, status; line skipped",
+    ]
+    assert (tmp_path / MANIFEST).read_text() == text  # nothing is cut from the file
+    with pytest.warns(UserWarning, match=r"manifest.jsonl:2: not JSON; line skipped"):
+        assert len(read_manifest(tmp_path)) == 3
+
+
+def test_a_whole_last_line_without_its_end_is_kept_and_ended(tmp_path):
+    first, second = _records("/p/a.step", "/p/b.step")
+    (tmp_path / MANIFEST).write_text(json.dumps(first) + "\n" + json.dumps(second))
+    assert read_manifest(tmp_path) == [first, second]
+    assert (tmp_path / MANIFEST).read_text() == json.dumps(first) + "\n" + json.dumps(second) + "\n"
+
+
+def test_a_run_reports_the_manifest_lines_it_skipped(tmp_path, monkeypatch):
+    step = tmp_path / "a.step"
+    step.write_text("not a STEP file")
+    (tmp_path / "parts").mkdir()
+    (tmp_path / "parts" / MANIFEST).write_text(json.dumps(_records(str(step))[0]) + "\n{oops\n")
+    summary = convert_all([step], tmp_path / "parts", progress=False)
+    assert summary.skipped == 1 and summary.converted == 0 and not summary.rejected
+    assert summary.problems == (f"{tmp_path / 'parts' / MANIFEST}:2: not JSON; line skipped",)
+
+
+def test_step_files_are_known_by_their_resolved_path(tmp_path, monkeypatch):
+    folder = tmp_path / "steps"
+    folder.mkdir()
+    (folder / "a.step").write_text("x")
+    (folder / "b.stp").write_text("x")
+    (folder / "link.step").symlink_to(folder / "a.step")
+    monkeypatch.chdir(tmp_path)
+    found = step_files(["steps/a.step", "./steps/a.step", "steps/../steps/a.step", str(folder / "link.step"), "steps"])
+    assert found == [(folder / "a.step").resolve(), (folder / "b.stp").resolve()]
+
+
+def test_a_resumed_run_knows_a_file_by_another_spelling(tmp_path, monkeypatch):
+    (tmp_path / "a.step").write_text("x")
+    (tmp_path / "parts").mkdir()
+    done = {"source": "a.step", "part_id": "a", "status": "rejected", "reason": "unreadable"}
+    (tmp_path / "parts" / MANIFEST).write_text(json.dumps(done) + "\n")  # an earlier run, relative spelling
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "link.step").symlink_to(tmp_path / "a.step")
+    for spelling in ("./a.step", "parts/../a.step", str(tmp_path / "a.step"), "link.step"):
+        summary = convert_all([spelling], "parts", progress=False)
+        assert summary.converted == 0 and not summary.rejected, spelling
+    assert read_manifest(tmp_path / "parts") == [done]
+
+
+def test_the_same_file_named_three_ways_is_converted_once(example_steps, tmp_path, monkeypatch):
+    needs_freecad()
+    step = example_steps["boss_plate"]
+    link = tmp_path / "link.step"
+    link.symlink_to(step)
+    monkeypatch.chdir(step.parent)
+    summary = convert_all([f"./{step.name}", f"../{step.parent.name}/{step.name}", link], tmp_path / "parts",
+                          workers=1, progress=False)  # fmt: skip
+    assert summary.converted == 1
+    assert [r["source"] for r in read_manifest(tmp_path / "parts")] == [str(step.resolve())]

@@ -51,6 +51,8 @@ def convert_isolated(
             raise CsgptError(f"{shown}: the converter left no record")
         record = records[-1]
         if record["status"] != "converted":
-            detail = f": {record['detail']}".replace(str(path), shown) if record.get("detail") else ""
+            detail = f": {record['detail']}" if record.get("detail") else ""
+            for spelling in (str(Path(path).resolve()), str(path)):  # the manifest keeps the resolved path
+                detail = detail.replace(spelling, shown)
             raise CsgptError(f"{shown}: the STEP file did not convert ({record['reason']}{detail})")
         return read_script_file(record["output"]).cells

@@ -5,6 +5,9 @@ crash or a hang inside FreeCAD costs that file only: a worker that overruns the 
 killed and replaced, and the file is recorded as a time-out. Every result is appended to
 ``manifest.jsonl`` in the output folder as soon as it is known; a run that is stopped and
 started again skips the files the manifest already holds, so nothing is lost or done twice.
+Files are known by their resolved path, so ``./a.step``, ``b/../a.step`` and a link to it are
+one file, converted once. A line of the manifest that cannot be read is skipped, and said so,
+and every record after it is kept.
 ``executor="ray"`` runs the same function as Ray tasks instead, for clusters.
 """
 
@@ -13,8 +16,9 @@ from __future__ import annotations
 import json
 import multiprocessing as mp
 import time
+import warnings
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from multiprocessing.connection import Connection, wait
 from pathlib import Path
 from typing import Any
@@ -26,50 +30,113 @@ __all__ = ["ConvertSummary", "convert_all", "read_jsonl", "read_manifest", "step
 MANIFEST = "manifest.jsonl"
 
 
+RECORD_KEYS = ("source", "part_id", "status")
+"""What every manifest record holds; a line without them is not a record."""
+
+
 def step_files(inputs: Iterable[str | Path]) -> list[Path]:
-    """The STEP files named, and those in the folders named, sorted and without repeats."""
+    """The STEP files named, and those in the folders named, by resolved path, without repeats.
+
+    A file named twice, by another spelling (``./a.step``, ``b/../a.step``) or through a link,
+    comes once, at its first place.
+    """
     found: dict[Path, None] = {}
     for item in inputs:
         p = Path(item)
         if p.is_dir():
             for f in sorted(p.rglob("*")):
                 if f.suffix.lower() in (".step", ".stp") and f.is_file():
-                    found[f] = None
+                    found.setdefault(f.resolve(), None)
         else:
-            found[p] = None
+            found.setdefault(p.resolve(), None)
     return list(found)
 
 
-def read_manifest(output_dir: str | Path) -> list[dict[str, Any]]:
-    """The manifest's records; a last line cut short by a kill is dropped (and cut from the file)."""
-    return read_jsonl(Path(output_dir) / MANIFEST)
+def read_manifest(output_dir: str | Path, problems: list[str] | None = None) -> list[dict[str, Any]]:
+    """The manifest's records (see :func:`read_jsonl`; a line without a source, part id and status
+    is no record and is skipped the same way)."""
+    return read_jsonl(Path(output_dir) / MANIFEST, problems, RECORD_KEYS)
 
 
-def read_jsonl(path: Path) -> list[dict[str, Any]]:
-    """The records of an append-only JSON-lines file; a last line cut short is dropped and cut off."""
+def read_jsonl(path: Path, problems: list[str] | None = None, required: tuple[str, ...] = ()) -> list[dict[str, Any]]:
+    """The records of an append-only JSON-lines file.
+
+    A last line cut short by a kill (no line end, not JSON) is dropped and cut from the file, so
+    the next record appended starts a line of its own. Any other line that is not a JSON object
+    with the ``required`` keys is skipped and left in the file, and the records after it are kept.
+    Each dropped or skipped line is said: appended to ``problems`` when given, else a warning.
+    """
     if not path.exists():
         return []
-    records, good = [], 0
+    said: list[str] = [] if problems is None else problems
+    before = len(said)
+    records: list[dict[str, Any]] = []
+    last = b""  # a last line without its line end
     with path.open("rb") as f:
-        for line in f:
-            try:
-                records.append(json.loads(line))
-            except ValueError:
+        for number, line in enumerate(f, start=1):
+            if not line.endswith(b"\n"):
+                last = line
                 break
-            good += len(line)
-    if good != path.stat().st_size:
+            record = _record(line, required)
+            if record is None:
+                said.append(f"{path}:{number}: {_what(line, required)}; line skipped")
+            else:
+                records.append(record)
+    if last:
+        record = _record(last, required)
         with path.open("r+b") as f:
-            f.truncate(good)
+            if record is not None:
+                records.append(record)
+                f.seek(0, 2)
+                f.write(b"\n")  # complete the line, or the next record appended would join it
+            else:
+                f.truncate(path.stat().st_size - len(last))
+                said.append(f"{path}:{number}: a last line cut short (a stopped run); dropped")
+    if problems is None:
+        for note in said[before:]:
+            warnings.warn(note, stacklevel=2)
     return records
+
+
+def _record(line: bytes, required: tuple[str, ...]) -> dict[str, Any] | None:
+    try:
+        record = json.loads(line)
+    except ValueError:
+        return None
+    if not isinstance(record, dict) or any(not isinstance(record.get(k), str) for k in required):
+        return None
+    return record
+
+
+def _what(line: bytes, required: tuple[str, ...]) -> str:
+    if not line.strip():
+        return "an empty line"
+    try:
+        json.loads(line)
+    except ValueError:
+        return "not JSON"
+    return "not a record with " + ", ".join(required) if required else "not a JSON object"
 
 
 @dataclass(frozen=True)
 class ConvertSummary:
+    """What a run did.
+
+    Attributes:
+        converted: files converted by this run.
+        rejected: files rejected by this run, by reason.
+        skipped: files an earlier run has in the manifest already.
+        seconds: the run's time.
+        geouned_seconds: the time GEOUNED took, summed over files.
+        problems: lines of the manifest that were skipped or dropped, each with its place.
+    """
+
     converted: int
     rejected: dict[str, int]
     skipped: int
     seconds: float
     geouned_seconds: float
+    problems: tuple[str, ...] = field(default_factory=tuple)
 
 
 def _worker(conn: Connection, output_dir: str, options: ConvertOptions) -> None:
@@ -179,7 +246,8 @@ def convert_all(
     """Convert every STEP file named or found in the folders named; resumes an earlier run."""
     out = Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
-    done = {r["source"] for r in read_manifest(out)}
+    problems: list[str] = []
+    done = {str(Path(r["source"]).resolve()) for r in read_manifest(out, problems)}
     sources = [s for s in step_files(inputs) if str(s) not in done]
     start = time.perf_counter()
     runner = _ray_run(sources, out, options) if executor == "ray" else None
@@ -211,4 +279,4 @@ def convert_all(
             bar.close()
         if pool is not None:
             pool.close()
-    return ConvertSummary(converted, rejected, len(done), time.perf_counter() - start, geouned)
+    return ConvertSummary(converted, rejected, len(done), time.perf_counter() - start, geouned, tuple(problems))
