@@ -124,3 +124,21 @@ def test_export_command(monkeypatch, tmp_path, capsys):
     assert len(read_glb(tmp_path / "out.glb")[1]) == 2
     assert cli.main(["export", str(ROOT / "examples" / "hostile" / "loop.py"), "-o", str(tmp_path / "x.step")]) == 2
     assert "loop.py:" in capsys.readouterr().err
+
+
+def test_a_part_with_tilted_planes_exports_with_its_exact_volume(tmp_path):
+    import math
+
+    from csgpt.csg.cells import Cell
+    from csgpt.csg.surfaces import ZCylinder
+    from csgpt.render.polytope import region_of, region_volume
+
+    plate, wedge = EXAMPLES["chamfered_block"]().cells
+    solid_plate = Cell(tuple(h for h in plate.halfspaces if not isinstance(h.surface, ZCylinder)))
+    hole = math.pi * 6.0**2 * 12.0  # the hole meets no chamfer
+    exact = region_volume(region_of(solid_plate.halfspaces)) - hole + region_volume(region_of(wedge.halfspaces))
+    step = export_part((plate,), (wedge,), tmp_path / "chamfered.step")
+    assert abs(shape_volume(read_step(step.path)) - exact) <= 1e-6 * exact
+    glb = export_part((plate,), (wedge,), tmp_path / "chamfered.glb")
+    document, meshes = read_glb(glb.path)
+    assert len(meshes) == 2 and all(len(m[2]) > 0 for m in meshes)

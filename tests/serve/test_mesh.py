@@ -63,3 +63,15 @@ def test_a_surface_named_twice_is_labelled_with_its_first_name():
     )
     part = script_part(text)  # canonical form: S7 is the same plane as S1 and goes
     assert list(part.script.names) == ["S1", "S2", "S3", "S4", "S5", "S6"]
+
+
+def test_the_faces_of_tilted_planes_are_picked_as_their_planes():
+    part = example_part("chamfered_block")
+    cells, names = part.script.cells, part.script.names
+    payload = mesh_payload(cells, names, 1, [(0.5, 0.5, 0.5)] * len(cells))
+    tilted = [s for s in payload["surfaces"] if s["kind"] == "Plane"]
+    assert [s["name"] for s in tilted] == ["S8", "S9", "S10"] and all(s["shown"] for s in tilted)
+    assert tilted[1]["label"] == "S9 Plane a=0.6 b=0.0 c=0.8 d=43.2"
+    table = [s["name"] for s in payload["surfaces"]]
+    wedge = decoded(payload["cells"][1], "surfaces", "<u2", 1)
+    assert "S9" in {table[i] for i in wedge}  # the wedge's slope is the plate's chamfer plane, one name

@@ -134,7 +134,7 @@ def write_glb(
         tolerance: chord deviation of the meshes in mm (default: 0.05% of the part's diagonal).
 
     Raises:
-        UnsupportedSurfaceError: a cell has a general plane or cylinder.
+        UnsupportedSurfaceError: a cell has a general (tilted) cylinder.
         GeometryError: the kernel failed a boolean operation.
     """
     _glb(cells, Path(path), colors, names, tolerance)
@@ -221,7 +221,7 @@ def export_part(
     Raises:
         CsgptError: an unknown suffix, or nothing to write.
         GeometryError: a cell is unbounded, or the kernel failed to build the solids.
-        UnsupportedSurfaceError: a cell has a general plane or cylinder.
+        UnsupportedSurfaceError: a cell has a general (tilted) cylinder.
     """
     from csgpt.render.views import INPUT_COLOR, OUTPUT_COLORS
 
