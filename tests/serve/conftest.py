@@ -86,10 +86,11 @@ def real_model() -> Any:
 
 @dataclass
 class Browser:
-    """A Chromium page and the script errors it has raised."""
+    """A Chromium page, the script errors it has raised and the errors its console has shown."""
 
     page: Any
     errors: list[str] = field(default_factory=list)
+    console: list[str] = field(default_factory=list)
 
 
 @contextmanager
@@ -114,6 +115,7 @@ def chromium(profile: Path, extra_flags: tuple[str, ...] = ()) -> Iterator[Brows
         try:
             opened = Browser(context.new_page())
             opened.page.on("pageerror", lambda e: opened.errors.append(str(e)))
+            opened.page.on("console", lambda m: opened.console.append(m.text) if m.type == "error" else None)
             yield opened
         finally:
             context.close()
@@ -176,6 +178,26 @@ def known_completion(monkeypatch: pytest.MonkeyPatch) -> list[tuple[list[str], s
 
     monkeypatch.setattr(Completer, "complete", complete)
     return seen
+
+
+@pytest.fixture
+def held_completion(monkeypatch: pytest.MonkeyPatch) -> tuple[threading.Event, threading.Event, list[list[str]]]:
+    """Completions that wait at their first stage until released; returns (started, release, seen)."""
+    from csgpt.serve.completion import Completer
+
+    started, release = threading.Event(), threading.Event()
+    seen: list[list[str]] = []
+
+    def complete(self: Completer, script: Any, reuse: Any, text: Any, settings: Any, report: Any = None) -> Any:
+        seen.append(list(reuse))
+        report("sampling 1 candidates", None)
+        started.set()
+        release.wait(10)
+        report("checking the candidates", None)  # where a cancelled completion stops
+        return known_outcome(script, list(reuse), text)
+
+    monkeypatch.setattr(Completer, "complete", complete)
+    return started, release, seen
 
 
 def wait_job(client: Any, job: dict[str, Any], timeout: float = 60.0) -> dict[str, Any]:

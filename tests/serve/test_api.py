@@ -315,29 +315,6 @@ def test_a_text_is_refused_at_once_when_the_model_takes_none(known_completion):
         assert known_completion == []
 
 
-@pytest.fixture
-def held_completion(monkeypatch: pytest.MonkeyPatch):
-    """Completions that wait at their first stage until released; returns (started, release, seen)."""
-    import threading
-
-    from csgpt.serve.completion import Completer
-    from tests.serve.conftest import known_outcome
-
-    started, release = threading.Event(), threading.Event()
-    seen: list[list[str]] = []
-
-    def complete(self, script, reuse, text, settings, report=None):
-        seen.append(list(reuse))
-        report("sampling 1 candidates", None)
-        started.set()
-        release.wait(10)
-        report("checking the candidates", None)  # where a cancelled completion stops
-        return known_outcome(script, list(reuse), text)
-
-    monkeypatch.setattr(Completer, "complete", complete)
-    return started, release, seen
-
-
 def test_a_queued_and_a_running_completion_can_be_cancelled(client, held_completion):
     started, release, seen = held_completion
     body = {"script": plate(), "reuse": ["S6"]}

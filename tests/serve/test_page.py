@@ -1,7 +1,9 @@
 """The page in real headless Chromium: open a bundled part, click two faces, complete, see the result.
 
 The clicks are real mouse clicks on the canvas; the page's test hook only says where on the
-screen a surface shows. Screenshots go to ``tests/serve/artifacts/`` (git-ignored).
+screen a surface shows. Screenshots go to ``tests/serve/artifacts/`` (git-ignored). The page's
+Content-Security-Policy forbids ``eval``, so ``wait_for_function`` is given functions, never
+expressions.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ def open_example(page, url: str, name: str, keep: int) -> None:
     page.select_option("#example", name)
     page.fill("#keep", str(keep))
     page.click("#open-example")
-    page.wait_for_function("window.csgpt.ready", timeout=30_000)
+    page.wait_for_function("() => window.csgpt.ready", timeout=30_000)
 
 
 def click_surface(page, name: str) -> None:
@@ -76,9 +78,10 @@ def test_pick_two_faces_and_complete(browser, serve, known_completion):
         page.screenshot(path=artifact("page-known-completion.png"))
         print(f"screenshot: {artifact('page-known-completion.png')}")
         page.click("#use-result")  # the completed part becomes the next input
-        page.wait_for_function("window.csgpt.part.endsWith('+ completion')")
+        page.wait_for_function("() => window.csgpt.part.endsWith('+ completion')")
         assert "2 cells" in page.inner_text("#part-info") and page.evaluate("window.csgpt.picked()") == []
     assert browser.errors == []
+    assert not [m for m in browser.console if "Content Security Policy" in m]  # the page keeps to its policy
 
 
 def test_an_error_shows_on_the_page_and_the_server_keeps_serving(browser, serve, tmp_path):
@@ -120,4 +123,54 @@ def test_the_real_model_completes_a_part_picked_in_the_browser(browser, serve, r
         assert state["result"]["passed"], page.inner_text("#error-text")
         assert state["result"]["shown"] == state["result"]["outputCells"] >= 1
         assert all(state["result"]["checks"].values())
+    assert browser.errors == []
+
+
+def test_a_running_completion_and_an_opening_part_can_be_cancelled(
+    browser, serve, held_completion, monkeypatch, tmp_path
+):
+    import threading
+
+    import csgpt.serve.app as app_module
+
+    started, release, seen = held_completion
+    converting, converted = threading.Event(), threading.Event()
+
+    def slow_step_part(data, name, report):
+        report("converting the STEP file with GEOUNED (up to a few minutes)", None)
+        converting.set()
+        converted.wait(10)
+        report("meshing", None)  # where a cancelled conversion stops
+        raise AssertionError("a cancelled conversion went on")
+
+    monkeypatch.setattr(app_module, "step_part", slow_step_part)
+    page = browser.page
+    with serve(create_app(model="/nonexistent/model")) as url:
+        open_example(page, url, PART, KEEP)
+        pick(page, PICKS)
+        page.click("#complete")
+        assert started.wait(10)
+        page.wait_for_selector("#progress:not([hidden]) #cancel:not([disabled])")
+        page.click("#cancel")
+        page.wait_for_function("() => document.getElementById('stage').textContent.startsWith('cancelling')")
+        release.set()
+        page.wait_for_function("() => window.csgpt.cancelled === 1", timeout=10_000)
+        assert page.is_hidden("#progress") and page.is_hidden("#error")
+        assert page.inner_text("#complete-note") == "The completion was cancelled."
+        assert page.is_enabled("#complete") and page.evaluate("window.csgpt.result") is None
+        assert seen == [PICKS]
+
+        step = tmp_path / "big.step"
+        step.write_bytes(b"ISO-10303-21;\nHEADER;\nENDSEC;\n")
+        page.set_input_files("#upload", str(step))
+        assert converting.wait(10)
+        page.wait_for_selector("#cancel-open:not([hidden])")
+        page.click("#cancel-open")
+        converted.set()
+        page.wait_for_function("() => window.csgpt.cancelled === 2", timeout=10_000)
+        assert page.inner_text("#part-info").startswith("opening cancelled; bracket")
+        assert page.is_hidden("#cancel-open") and page.is_hidden("#error")
+        assert page.evaluate("window.csgpt.part").startswith("bracket")  # the open part stays open
+        health = page.evaluate("fetch('/api/health').then((r) => r.json())")
+        assert health["pending"] == {"part": 0, "complete": 0}
     assert browser.errors == []

@@ -3,6 +3,9 @@
 /** An error the server (or the network) reported, with a message fit to show. */
 export class ApiError extends Error {}
 
+/** A job that was cancelled before it finished: not an error to show. */
+export class Cancelled extends Error {}
+
 async function answer(response) {
   let body = null;
   try {
@@ -17,9 +20,9 @@ async function answer(response) {
   return body;
 }
 
-/** GET or POST (JSON or FormData) a path of the API; throws ApiError with the server's message. */
-export async function request(path, { json, form } = {}) {
-  const options = {};
+/** GET or POST (JSON, FormData or nothing) a path of the API; throws ApiError with the server's message. */
+export async function request(path, { json, form, post = false } = {}) {
+  const options = post ? { method: "POST" } : {};
   if (json !== undefined) {
     options.method = "POST";
     options.headers = { "content-type": "application/json" };
@@ -41,7 +44,7 @@ const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
 
 /**
  * Poll a job until it is done; calls onProgress(job) on every poll.
- * Resolves with the job's result; rejects with ApiError when the job failed.
+ * Resolves with the job's result; rejects with ApiError when the job failed, Cancelled when it was cancelled.
  */
 export async function waitForJob(job, onProgress = () => {}) {
   let current = job;
@@ -50,10 +53,16 @@ export async function waitForJob(job, onProgress = () => {}) {
     onProgress(current);
     if (current.status === "done") return current.result;
     if (current.status === "failed") throw new ApiError(current.error || "the job failed");
+    if (current.status === "cancelled") throw new Cancelled("cancelled");
     await sleep(delay);
     delay = Math.min(delay * 1.5, 1000);
     current = await request(`/api/jobs/${current.id}`);
   }
+}
+
+/** Ask the server to cancel a job (at once when it waits, at its next stage when it runs); resolves with the job. */
+export function cancelJob(id) {
+  return request(`/api/jobs/${id}/cancel`, { post: true });
 }
 
 /** Decode a base64 string of little-endian values into a typed array. */

@@ -1,7 +1,7 @@
 // The page of `csgpt serve`: open a part, pick the surfaces to build on, complete it, download it.
 
 import "./main.css";
-import { ApiError, request, waitForJob } from "./api.js";
+import { ApiError, Cancelled, cancelJob, request, waitForJob } from "./api.js";
 import { Viewer } from "./viewer.js";
 
 const $ = (id) => document.getElementById(id);
@@ -13,6 +13,8 @@ const state = {
   resultJob: null, // its job id (for the downloads)
   busy: false, // a completion is running
   loading: false, // a part is being opened
+  completeJob: null, // the id of the completion job running, to cancel it
+  openJob: null, // the id of the job opening a part, to cancel it
 };
 
 const CHECK_NAMES = {
@@ -54,7 +56,24 @@ function showProgress(job) {
   fill.style.width = known ? `${Math.round(100 * job.fraction)}%` : "";
   const waiting = job.status === "queued" && job.position > 0 ? `${job.position} ahead in the queue; ` : "";
   $("stage").textContent = `${waiting}${job.stage} (${job.seconds.toFixed(0)} s)`;
+  $("cancel").disabled = job.stage === "cancelling";
 }
+
+// Cancelling: the server drops a queued job at once and stops a running one at its next stage.
+
+async function cancel(id, button) {
+  if (!id) return;
+  button.disabled = true;
+  try {
+    await cancelJob(id);
+  } catch (error) {
+    showError(error);
+    button.disabled = false;
+  }
+}
+
+$("cancel").addEventListener("click", () => cancel(state.completeJob, $("cancel")));
+$("cancel-open").addEventListener("click", () => cancel(state.openJob, $("cancel-open")));
 
 function hideProgress() {
   $("progress").hidden = true;
@@ -70,15 +89,26 @@ async function openPart(submit, { fresh = false } = {}) {
   $("part-info").textContent = "opening...";
   try {
     const job = await submit();
+    state.openJob = job.id;
+    $("cancel-open").hidden = false;
+    $("cancel-open").disabled = false;
     const part = await waitForJob(job, (j) => {
       $("part-info").textContent = `${j.stage} (${j.seconds.toFixed(0)} s)`;
     });
     setPart(fresh ? { ...part, picked: [], text: null } : part);
   } catch (error) {
-    $("part-info").textContent = state.part ? describePart(state.part) : "";
-    showError(error);
+    const before = state.part ? describePart(state.part) : "";
+    if (error instanceof Cancelled) {
+      $("part-info").textContent = before ? `opening cancelled; ${before}` : "opening cancelled";
+      window.csgpt.cancelled += 1;
+    } else {
+      $("part-info").textContent = before;
+      showError(error);
+    }
   } finally {
     state.loading = false;
+    state.openJob = null;
+    $("cancel-open").hidden = true;
     updateControls();
   }
 }
@@ -204,6 +234,8 @@ $("complete").addEventListener("click", async () => {
   updateControls();
   viewer.clearCompletion();
   $("result").hidden = true;
+  let cancelled = false;
+  $("complete-note").textContent = "";
   try {
     const job = await request("/api/complete", {
       json: {
@@ -217,16 +249,25 @@ $("complete").addEventListener("click", async () => {
         seed: numberOf("seed"),
       },
     });
+    state.completeJob = job.id;
+    $("cancel").disabled = false;
     const result = await waitForJob(job, showProgress);
     state.result = result;
     state.resultJob = job.id;
     showResult(result, job.id);
   } catch (error) {
-    showError(error);
+    if (error instanceof Cancelled) {
+      cancelled = true;
+      window.csgpt.cancelled += 1;
+    } else {
+      showError(error);
+    }
   } finally {
     hideProgress();
     state.busy = false;
+    state.completeJob = null;
     updateControls();
+    if (cancelled) $("complete-note").textContent = "The completion was cancelled.";
   }
 });
 
@@ -322,6 +363,7 @@ window.csgpt = {
   part: null,
   result: null,
   errors: [],
+  cancelled: 0, // jobs cancelled from the page
   picked: () => [...state.picked],
   surfaceScreenPoint: (name) => viewer.screenPoint(name),
   visibleSurfaces: () => viewer.surfaces.map((s) => s.name).filter((n) => viewer.screenPoint(n) !== null),
