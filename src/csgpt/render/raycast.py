@@ -182,13 +182,13 @@ def first_hits(cell: RayCell, origins: Array, direction: Array) -> tuple[Array, 
                 else:
                     np.minimum(t1, t, out=t1)
             index += 1
-    for n, offset, _ in cell.tilted:
-        nd = float(np.dot(n, direction))
-        start = origins @ np.asarray(n, dtype=origins.dtype)
+    for normal, level, _ in cell.tilted:
+        nd = float(np.dot(normal, direction))
+        start = origins @ np.asarray(normal, dtype=origins.dtype)
         if abs(nd) < _PARALLEL:
-            t1[start >= offset] = -np.inf
+            t1[start >= level] = -np.inf
         else:
-            t = (np.asarray(offset, dtype=origins.dtype) - start) * np.asarray(1.0 / nd, dtype=origins.dtype)
+            t = (np.asarray(level, dtype=origins.dtype) - start) * np.asarray(1.0 / nd, dtype=origins.dtype)
             if nd < 0:  # the ray enters the kept side through this plane
                 np.copyto(which, index, where=t > t0)
                 np.maximum(t0, t, out=t0)
