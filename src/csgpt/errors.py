@@ -31,12 +31,13 @@ class ScriptError(CsgptError):
 
 
 class UnsupportedSurfaceError(CsgptError):
-    """A surface that parses but that the exact checks do not handle (general planes, tilted cylinders)."""
+    """A surface that parses but that the exact checks do not handle (cylinders along no axis)."""
 
     def __init__(self, surface: object) -> None:
         self.surface = surface
         super().__init__(
-            f"unsupported surface {surface!r}: the checks handle only axis-aligned planes and axis-parallel cylinders"
+            f"unsupported surface {surface!r}: the exact checks handle planes (tilted ones too) and axis-parallel "
+            "cylinders"
         )
 
 

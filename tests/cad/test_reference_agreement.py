@@ -1,8 +1,10 @@
 """The fast checks against the CAD kernel's reference checks, on labelled pairs and the examples.
 
-Every pair of :func:`tests.csg.pairs.generate_pairs` goes through :func:`check_part` and
-:func:`reference_check_part` as a two-cell part; both must give the verdicts the pair was built
-with, agree with each other on every cell, and agree on every volume and contact area.
+Every pair of :func:`tests.csg.pairs.generate_pairs` (axis-aligned) and of
+:func:`tests.csg.tilted_pairs.generate_tilted_pairs` (tilted planes) goes through
+:func:`check_part` and :func:`reference_check_part` as a two-cell part; both must give the
+verdicts the pair was built with, agree with each other on every cell, and agree on every
+volume and contact area.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from csgpt.csg import Part, check_part, tolerances
 from csgpt.csg.checks import PartCheck
 from csgpt.examples import EXAMPLES
 from tests.csg.pairs import RELATIONS, LabelledPair, generate_pairs
+from tests.csg.tilted_pairs import generate_tilted_pairs
 
 pytest.importorskip("OCP", reason="the reference checks need the CAD kernel: pip install 'csgpt[cad]'")
 
@@ -45,9 +48,12 @@ def _reference(pair: LabelledPair) -> PartCheck:
     return reference_check_part([pair.a, pair.b])
 
 
-@pytest.fixture(scope="module")
-def checked() -> list[tuple[LabelledPair, PartCheck, PartCheck]]:
-    pairs = generate_pairs(PAIRS, SEED)
+FAMILIES = {"aligned": generate_pairs, "tilted": generate_tilted_pairs}
+
+
+@pytest.fixture(scope="module", params=sorted(FAMILIES))
+def checked(request: pytest.FixtureRequest) -> list[tuple[LabelledPair, PartCheck, PartCheck]]:
+    pairs = FAMILIES[request.param](PAIRS, SEED)
     with ProcessPoolExecutor(WORKERS) as pool:
         references = list(pool.map(_reference, pairs, chunksize=25))
     return [(p, check_part([p.a, p.b]), r) for p, r in zip(pairs, references)]
@@ -65,8 +71,9 @@ def _report(failures: list[str]) -> str:
     return f"{len(failures)} failures, first ones:\n" + "\n".join(failures[:5])
 
 
-def test_relations_are_equally_many() -> None:
-    pairs = generate_pairs(PAIRS, SEED)
+@pytest.mark.parametrize("family", sorted(FAMILIES))
+def test_relations_are_equally_many(family: str) -> None:
+    pairs = FAMILIES[family](PAIRS, SEED)
     counts = {r: sum(p.relation == r for p in pairs) for r in RELATIONS}
     assert set(counts.values()) == {PAIRS // len(RELATIONS)}, counts
 

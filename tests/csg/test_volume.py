@@ -18,8 +18,8 @@ from csgpt.csg import (
     overlap_volume,
 )
 from csgpt.csg.shapes import box, capped_cylinder, cylinder
-from csgpt.csg.surfaces import Plane
-from csgpt.errors import UnsupportedSurfaceError
+from csgpt.csg.surfaces import Cylinder, Plane
+from csgpt.errors import GeometryError, UnsupportedSurfaceError
 
 
 def test_box_and_holed_box():
@@ -62,6 +62,11 @@ def test_boundedness_and_emptiness():
     assert is_bounded(Cell((Halfspace(YCylinder(0, 0, 1), -1), Halfspace(YPlane(0), 1), Halfspace(YPlane(3), -1))))
 
 
-def test_general_surfaces_are_reported_unsupported():
-    with pytest.raises(UnsupportedSurfaceError, match="unsupported surface Plane"):
-        cell_volume(Cell((Halfspace(Plane(1, 1, 0, 0), -1),)))
+def test_general_cylinders_are_reported_unsupported():
+    with pytest.raises(UnsupportedSurfaceError, match="unsupported surface Cylinder"):
+        cell_volume(Cell((Halfspace(Cylinder(0, 0, 0, 1, 1, 1, 0), -1),)))
+
+
+def test_a_plane_without_a_normal_is_an_error():
+    with pytest.raises(GeometryError, match="no direction"):
+        cell_volume(Cell((Halfspace(Plane(0, 0, 0, 1), -1), Halfspace(XPlane(0), 1))))

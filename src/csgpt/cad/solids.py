@@ -12,7 +12,7 @@ import functools
 import math
 from collections.abc import Iterable, Sequence
 
-from csgpt.csg.aligned import plane_bounds
+from csgpt.csg.aligned import align, plane_bounds
 from csgpt.csg.cells import Cell, Part
 from csgpt.csg.surfaces import AxisCylinder, AxisPlane, Plane, other_axes
 from csgpt.errors import GeometryError, UnsupportedSurfaceError
@@ -94,6 +94,11 @@ def world_box(cells: Iterable[Cell], margin: float = WORLD_MARGIN) -> World:
                     values[axis] += [centre - s.r, centre + s.r]
             elif not isinstance(s, Plane):
                 raise UnsupportedSurfaceError(s)
+        if any(isinstance(s, Plane) for s in cell.surfaces):
+            # Tilted planes put coordinates where they meet the other planes: the polytope's corners.
+            for corner in align(cell).corners():
+                for axis in range(3):
+                    values[axis].append(corner[axis])
     lo = [min(v, default=0.0) - margin for v in values]
     hi = [max(v, default=0.0) + margin for v in values]
     return (lo[0], hi[0]), (lo[1], hi[1]), (lo[2], hi[2])

@@ -124,7 +124,7 @@ def cell_fault(cell: Cell, before: Sequence[Cell]) -> CellFault | None:
     It can when it is bounded and non-empty, overlaps none of them, and shares a boundary patch
     of positive area with at least one: the checks of :func:`judge`, made as each cell is written.
     """
-    if not (cell.is_axis_aligned and all(c.is_axis_aligned for c in before)):
+    if not (cell.core_supported and all(c.core_supported for c in before)):
         return _kernel_fault(cell, before)
     from csgpt.csg.aligned import align
     from csgpt.csg.contact import boxes_touch, contact_area

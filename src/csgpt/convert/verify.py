@@ -187,7 +187,7 @@ def cell_volumes(cells: Sequence[Cell], kernel: KernelCells | None = None) -> li
     """
     from csgpt.csg.volume import cell_volume
 
-    volumes = [cell_volume(c) if c.is_axis_aligned else math.nan for c in cells]
+    volumes = [cell_volume(c) if c.core_supported else math.nan for c in cells]
     if any(math.isnan(v) for v in volumes):
         kernel = KernelCells(cells) if kernel is None else kernel
         volumes = [kernel.volume(c) if math.isnan(v) else v for c, v in zip(cells, volumes)]
@@ -235,6 +235,6 @@ def check_cells(cells: Sequence[Cell], kernel: KernelCells | None = None, contac
     Raises:
         GeometryError: the kernel cannot tell a cell's solid or an overlap.
     """
-    if all(c.is_axis_aligned for c in cells):
+    if all(c.core_supported for c in cells):
         return check_part(cells)
     return (KernelCells(cells) if kernel is None else kernel).check(cells, contacts)

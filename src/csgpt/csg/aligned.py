@@ -1,15 +1,20 @@
-"""A cell read as the fast checks see it: a box from its planes, and circles from its cylinders."""
+"""A cell read as the fast checks see it: a box from its axis planes, circles from its cylinders,
+and the half-spaces of its tilted planes."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
-from csgpt.csg.cells import Cell
-from csgpt.csg.surfaces import AxisCylinder, AxisPlane, other_axes
-from csgpt.errors import UnsupportedSurfaceError
+from csgpt.csg.cells import Cell, Halfspace
+from csgpt.csg.polytope import Tilt, corners, polytope_box
+from csgpt.csg.surfaces import AxisCylinder, AxisPlane, Plane, other_axes
+from csgpt.errors import GeometryError, UnsupportedSurfaceError
 
-__all__ = ["AlignedCell", "Box", "Circle", "align", "axis_box", "plane_bounds"]
+__all__ = ["AlignedCell", "Box", "Circle", "Tilt", "align", "axis_box", "plane_bounds", "tilt_of"]
+
+_AXIS_LIKE = 1e-12
+"""A unit normal whose other components are all below this is taken for the axis itself."""
 
 Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
 """Closed intervals on x, y and z; bounds may be infinite, and lo > hi means empty."""
@@ -35,18 +40,22 @@ class AlignedCell:
     """A cell as intervals from its planes, plus the cylinders it lies inside and outside of.
 
     Attributes:
-        planes: the intersection of its plane half-spaces, as a box.
+        planes: the intersection of its axis-plane half-spaces, as a box.
         inside: cylinders the cell lies inside (``-S``).
         outside: cylinders the cell lies outside of (``+S``).
+        tilted: the half-spaces of its planes that are not perpendicular to an axis.
     """
 
     planes: Box
     inside: tuple[Circle, ...]
     outside: tuple[Circle, ...]
+    tilted: tuple[Tilt, ...] = ()
 
     @property
     def box(self) -> Box:
-        """The bounding box: the plane box clipped by the extent of every inside cylinder."""
+        """The bounding box: the plane box clipped by the extent of every inside cylinder and the tilted planes."""
+        if self.tilted:
+            return polytope_box(self.rows)
         lo = [iv[0] for iv in self.planes]
         hi = [iv[1] for iv in self.planes]
         for c in self.inside:
@@ -71,11 +80,57 @@ class AlignedCell:
     def cylinders(self) -> tuple[Circle, ...]:
         return self.inside + self.outside
 
+    @property
+    def rows(self) -> tuple[tuple[float, float, float, float], ...]:
+        """The polytope holding the cell as rows ``(n, d)`` of ``n . x <= d``: its planes and the
+        slabs of its inside cylinders."""
+        rows: list[tuple[float, float, float, float]] = []
+        for axis, (lo, hi) in enumerate(self.planes):
+            unit = tuple(float(i == axis) for i in range(3))
+            if math.isfinite(hi):
+                rows.append((*unit, hi))  # type: ignore[arg-type]
+            if math.isfinite(lo):
+                rows.append((-unit[0], -unit[1], -unit[2], -lo))
+        for c in self.inside:
+            for axis, centre in zip(other_axes(c.axis), (c.cu, c.cv)):
+                unit = tuple(float(i == axis) for i in range(3))
+                rows.append((*unit, centre + c.r))  # type: ignore[arg-type]
+                rows.append((-unit[0], -unit[1], -unit[2], -(centre - c.r)))
+        rows += [(*t.n, t.d) for t in self.tilted]
+        return tuple(dict.fromkeys(rows))
 
-def plane_bounds(cell: Cell) -> Box:
-    """The intersection of the cell's axis-plane half-spaces, as a box (other surfaces are ignored)."""
+    def corners(self) -> list[tuple[float, float, float]]:
+        """The corners of the polytope of :attr:`rows` that lie within the far box (none for an empty cell)."""
+        return [(p[0], p[1], p[2]) for p in corners(self.rows).tolist() if max(abs(x) for x in p) < 1e8]
+
+
+def tilt_of(h: Halfspace) -> Tilt:
+    """The half-space of a general plane as ``n . x <= d`` with ``n`` a unit vector.
+
+    Raises:
+        GeometryError: the plane's normal is zero or not finite.
+    """
+    s = h.surface
+    assert isinstance(s, Plane)
+    norm = math.hypot(s.a, s.b, s.c)
+    if not (math.isfinite(norm) and norm > 0.0 and math.isfinite(s.d)):
+        raise GeometryError(f"{s} has no direction: its normal (a, b, c) must be a non-zero vector")
+    sign = -1.0 if h.sense > 0 else 1.0  # -S is a x + b y + c z < d
+    n = (sign * s.a / norm, sign * s.b / norm, sign * s.c / norm)
+    return Tilt((n[0] + 0.0, n[1] + 0.0, n[2] + 0.0), sign * s.d / norm + 0.0)
+
+
+def _axis_of(t: Tilt) -> int | None:
+    """The axis a plane's unit normal runs along, if it runs along one."""
+    big = [i for i, x in enumerate(t.n) if abs(x) > _AXIS_LIKE]
+    return big[0] if len(big) == 1 else None
+
+
+def _split(cell: Cell) -> tuple[Box, tuple[Tilt, ...]]:
+    """The box of the cell's planes perpendicular to an axis (general planes among them) and its tilted planes."""
     lo = [-math.inf] * 3
     hi = [math.inf] * 3
+    tilted: list[Tilt] = []
     for h in cell.halfspaces:
         s = h.surface
         if isinstance(s, AxisPlane):
@@ -83,7 +138,22 @@ def plane_bounds(cell: Cell) -> Box:
                 lo[s.axis] = max(lo[s.axis], s.offset)
             else:
                 hi[s.axis] = min(hi[s.axis], s.offset)
-    return (lo[0], hi[0]), (lo[1], hi[1]), (lo[2], hi[2])
+        elif isinstance(s, Plane):
+            t = tilt_of(h)
+            axis = _axis_of(t)
+            if axis is None:
+                tilted.append(t)
+            elif t.n[axis] > 0:
+                hi[axis] = min(hi[axis], t.d / t.n[axis])
+            else:
+                lo[axis] = max(lo[axis], t.d / t.n[axis])
+    return ((lo[0], hi[0]), (lo[1], hi[1]), (lo[2], hi[2])), tuple(dict.fromkeys(tilted))
+
+
+def plane_bounds(cell: Cell) -> Box:
+    """The intersection of the cell's half-spaces of planes perpendicular to an axis, as a box
+    (other surfaces are ignored)."""
+    return _split(cell)[0]
 
 
 def _circles(cell: Cell, sense: int) -> tuple[Circle, ...]:
@@ -92,17 +162,20 @@ def _circles(cell: Cell, sense: int) -> tuple[Circle, ...]:
 
 
 def axis_box(cell: Cell) -> Box:
-    """The box of the cell's axis planes and inside cylinders; general surfaces only cut it further."""
-    return AlignedCell(plane_bounds(cell), _circles(cell, -1), ()).box
+    """The box of the cell's planes and inside cylinders; general cylinders only cut it further."""
+    planes, tilted = _split(cell)
+    return AlignedCell(planes, _circles(cell, -1), (), tilted).box
 
 
 def align(cell: Cell) -> AlignedCell:
-    """Read a cell of axis-aligned surfaces.
+    """Read a cell of planes (tilted ones too) and axis-parallel cylinders.
 
     Raises:
-        UnsupportedSurfaceError: a surface is a general plane or cylinder.
+        UnsupportedSurfaceError: a surface is a general cylinder.
+        GeometryError: a general plane has no normal.
     """
     for h in cell.halfspaces:
-        if not isinstance(h.surface, (AxisPlane, AxisCylinder)):
+        if not isinstance(h.surface, (AxisPlane, AxisCylinder, Plane)):
             raise UnsupportedSurfaceError(h.surface)
-    return AlignedCell(plane_bounds(cell), _circles(cell, -1), _circles(cell, 1))
+    planes, tilted = _split(cell)
+    return AlignedCell(planes, _circles(cell, -1), _circles(cell, 1), tilted)

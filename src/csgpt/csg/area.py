@@ -18,15 +18,20 @@ __all__ = [
     "Disc",
     "Interval",
     "TWO_PI",
+    "arc_around",
     "arc_inside",
+    "arc_integral",
+    "cos_from_at_most",
     "cos_at_least",
     "cos_at_most",
     "interval_complement",
     "interval_intersection",
     "interval_length",
     "region_area",
+    "same_circle",
     "sin_at_least",
     "sin_at_most",
+    "unique_circles",
 ]
 
 TWO_PI = 2.0 * math.pi
@@ -71,7 +76,7 @@ def interval_length(a: Iterable[Interval]) -> float:
     return sum(hi - lo for lo, hi in a)
 
 
-def _arc(centre: float, half: float) -> list[Interval]:
+def arc_around(centre: float, half: float) -> list[Interval]:
     """Angles in ``[0, 2 pi]`` within ``half`` of ``centre``."""
     if half >= math.pi:
         return [(0.0, TWO_PI)]
@@ -84,24 +89,31 @@ def _arc(centre: float, half: float) -> list[Interval]:
     return [(0.0, b - TWO_PI), (a, TWO_PI)]
 
 
+def cos_from_at_most(phase: float, x: float) -> list[Interval]:
+    """Angles ``theta`` with ``cos(theta - phase) <= x``."""
+    if x >= 1.0:
+        return [(0.0, TWO_PI)]
+    return arc_around(phase + math.pi, math.pi - _acos(x))
+
+
 def _acos(x: float) -> float:
     return math.acos(min(1.0, max(-1.0, x)))
 
 
 def cos_at_least(x: float) -> list[Interval]:
-    return _arc(0.0, _acos(x)) if x > -1.0 else [(0.0, TWO_PI)]
+    return arc_around(0.0, _acos(x)) if x > -1.0 else [(0.0, TWO_PI)]
 
 
 def cos_at_most(x: float) -> list[Interval]:
-    return _arc(math.pi, math.pi - _acos(x)) if x < 1.0 else [(0.0, TWO_PI)]
+    return arc_around(math.pi, math.pi - _acos(x)) if x < 1.0 else [(0.0, TWO_PI)]
 
 
 def sin_at_least(x: float) -> list[Interval]:
-    return _arc(0.5 * math.pi, _acos(x)) if x > -1.0 else [(0.0, TWO_PI)]
+    return arc_around(0.5 * math.pi, _acos(x)) if x > -1.0 else [(0.0, TWO_PI)]
 
 
 def sin_at_most(x: float) -> list[Interval]:
-    return _arc(1.5 * math.pi, math.pi - _acos(x)) if x < 1.0 else [(0.0, TWO_PI)]
+    return arc_around(1.5 * math.pi, math.pi - _acos(x)) if x < 1.0 else [(0.0, TWO_PI)]
 
 
 def arc_inside(k: Disc, other: Disc) -> list[Interval]:
@@ -113,7 +125,7 @@ def arc_inside(k: Disc, other: Disc) -> list[Interval]:
         return []
     if d + r <= ro:
         return [(0.0, TWO_PI)]
-    return _arc(math.atan2(dv, du), _acos((r * r + d * d - ro * ro) / (2.0 * r * d)))
+    return arc_around(math.atan2(dv, du), _acos((r * r + d * d - ro * ro) / (2.0 * r * d)))
 
 
 def _chord(disc: Disc, fixed: float, fixed_is_v: bool) -> list[Interval]:
@@ -128,19 +140,20 @@ def _chord(disc: Disc, fixed: float, fixed_is_v: bool) -> list[Interval]:
     return [(centre - h, centre + h)]
 
 
-def _same_circle(a: Disc, b: Disc) -> bool:
+def same_circle(a: Disc, b: Disc) -> bool:
     return all(abs(x - y) <= tolerances.LENGTH for x, y in zip(a, b))
 
 
-def _unique(discs: Iterable[Disc]) -> list[Disc]:
+def unique_circles(discs: Iterable[Disc]) -> list[Disc]:
     out: list[Disc] = []
     for d in discs:
-        if not any(_same_circle(d, e) for e in out):
+        if not any(same_circle(d, e) for e in out):
             out.append(d)
     return out
 
 
-def _arc_integral(k: Disc, arcs: Iterable[Interval]) -> float:
+def arc_integral(k: Disc, arcs: Iterable[Interval]) -> float:
+    """``1/2 * integral of (u dv - v du)`` over the given arcs of circle ``k``, walked anticlockwise."""
     cu, cv, r = k
     total = 0.0
     for a, b in arcs:
@@ -179,7 +192,7 @@ def _rectangle_area(u: Interval, v: Interval, discs: list[Disc], holes: list[Dis
         for h in holes:
             if h is not k:
                 arcs = interval_intersection(arcs, interval_complement(arc_inside(k, h), 0.0, TWO_PI))
-        contribution = _arc_integral(k, arcs)
+        contribution = arc_integral(k, arcs)
         area += contribution if any(k is d for d in discs) else -contribution
     return max(area, 0.0)
 
@@ -209,9 +222,9 @@ def region_area(
     Returns:
         The area, or ``math.inf`` when the region is unbounded with positive area.
     """
-    discs = _unique(discs)
-    holes = _unique(holes)
-    if any(_same_circle(d, h) for d in discs for h in holes):
+    discs = unique_circles(discs)
+    holes = unique_circles(holes)
+    if any(same_circle(d, h) for d in discs for h in holes):
         return 0.0
     u0, u1 = u
     v0, v1 = v

@@ -8,7 +8,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from csgpt.csg.surfaces import SURFACE_TYPES, AxisCylinder, AxisPlane, Points, Surface, parameters
+from csgpt.csg.surfaces import SURFACE_TYPES, AxisCylinder, AxisPlane, Plane, Points, Surface, parameters
 
 __all__ = ["Cell", "Halfspace", "Part", "Sense"]
 
@@ -76,6 +76,12 @@ class Cell:
     def is_axis_aligned(self) -> bool:
         """Whether every surface is an axis-aligned plane or an axis-parallel cylinder."""
         return all(isinstance(s, (AxisPlane, AxisCylinder)) for s in self.surfaces)
+
+    @property
+    def core_supported(self) -> bool:
+        """Whether the exact core checks the cell: every surface a plane (tilted ones too) or an
+        axis-parallel cylinder. Cells with general cylinders need the CAD kernel."""
+        return all(isinstance(s, (AxisPlane, AxisCylinder, Plane)) for s in self.surfaces)
 
 
 @dataclass(frozen=True, slots=True)

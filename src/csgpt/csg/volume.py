@@ -1,9 +1,11 @@
 """Cross-sections, volumes and boundedness of cells of axis-aligned planes and cylinders.
 
 A cell's cross-section perpendicular to an axis is a region of lines and circles (see
-:mod:`csgpt.csg.area`). When every cylinder of the cell runs along one axis the cell is a
-prism along it and its volume is exact; otherwise the cross-section area is integrated
-along the axis with the most cylinders, split where the cross-section changes shape.
+:mod:`csgpt.csg.area`, and :mod:`csgpt.csg.polygon` where tilted planes cut it). When every
+cylinder of the cell runs along one axis and every tilted plane is parallel to it, the cell is
+a prism along it and its volume is exact; otherwise the cross-section area is integrated
+along the axis with the most cylinders, split where the cross-section changes shape
+(:mod:`csgpt.csg.events` for the tilted planes).
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ from csgpt.csg import tolerances
 from csgpt.csg.aligned import AlignedCell, align
 from csgpt.csg.area import Disc, Interval, region_area
 from csgpt.csg.cells import Cell
+from csgpt.csg.events import tilted_events
+from csgpt.csg.polygon import Line, polygon_region_area
 from csgpt.csg.quadrature import integrate
 from csgpt.csg.surfaces import other_axes
 
@@ -55,11 +59,25 @@ def slice_area(cell: AlignedCell, axis: int, t: float) -> float:
                 bands[band_axis].append((centre - w, centre + w))
     u = (bounds[u_axis][0], bounds[u_axis][1])
     v = (bounds[v_axis][0], bounds[v_axis][1])
+    if cell.tilted:
+        lines: list[Line] = [(h.n[u_axis], h.n[v_axis], h.d - h.n[axis] * t) for h in cell.tilted]
+        return polygon_region_area(u, v, lines, discs, holes, bands[u_axis], bands[v_axis])
     return region_area(u, v, discs, holes, bands[u_axis], bands[v_axis])
 
 
-def _far_slice_is_empty(cell: AlignedCell, axis: int, upward: bool) -> bool:
+def _extent(cell: AlignedCell, axis: int) -> tuple[float, float]:
+    """The range of every position along ``axis`` where the cell's cross-sections may change shape."""
     lo, hi = cell.extent(axis)
+    events = tilted_events(cell, axis)
+    if not events:
+        return lo, hi
+    if not any(math.isfinite(v) for v in cell.planes[axis]) and not any(c.axis != axis for c in cell.cylinders):
+        lo, hi = events[0], events[-1]  # extent() found nothing on this axis and said (0, 0)
+    return min(lo, events[0]), max(hi, events[-1])
+
+
+def _far_slice_is_empty(cell: AlignedCell, axis: int, upward: bool) -> bool:
+    lo, hi = _extent(cell, axis)
     t = hi + 1.0 if upward else lo - 1.0
     return slice_area(cell, axis, t) <= tolerances.AREA
 
@@ -84,7 +102,7 @@ def is_bounded(cell: Cell) -> bool:
 def _range(cell: AlignedCell, axis: int) -> tuple[float, float]:
     """Where along ``axis`` a bounded cell can have volume: its box, cut to its surfaces' extent."""
     lo, hi = cell.box[axis]
-    e0, e1 = cell.extent(axis)
+    e0, e1 = _extent(cell, axis)
     return (lo if math.isfinite(lo) else e0 - 1.0), (hi if math.isfinite(hi) else e1 + 1.0)
 
 
@@ -109,7 +127,15 @@ def _breakpoints(cell: AlignedCell, axis: int) -> list[float]:
             h2 = c.r * c.r - (x - cb) ** 2
             if h2 >= 0.0:
                 points += [ca - math.sqrt(h2), ca + math.sqrt(h2)]
-    return points
+    return points + list(tilted_events(cell, axis))
+
+
+def _prism_axis(cell: AlignedCell, counts: Counter[int]) -> int | None:
+    """An axis along which every cross-section is the same: all cylinders and tilted planes parallel to it."""
+    for axis in [counts.most_common(1)[0][0]] if counts else [2, 0, 1]:
+        if len(counts) <= 1 and all(t.n[axis] == 0.0 for t in cell.tilted):
+            return axis
+    return None
 
 
 def _volume(cell: AlignedCell) -> float:
@@ -118,29 +144,38 @@ def _volume(cell: AlignedCell) -> float:
     if not _is_bounded(cell):
         return math.inf
     counts = Counter(c.axis for c in cell.cylinders)
-    axis = counts.most_common(1)[0][0] if counts else 2
+    prism = _prism_axis(cell, counts)
+    if prism is not None:  # every cross-section is the same
+        lo, hi = _range(cell, prism)
+        return slice_area(cell, prism, 0.5 * (lo + hi)) * (hi - lo)
+    axis = counts.most_common(1)[0][0] if counts else _flattest_axis(cell)
     lo, hi = _range(cell, axis)
-    if len(counts) <= 1:  # a prism: every cross-section is the same
-        return slice_area(cell, axis, 0.5 * (lo + hi)) * (hi - lo)
     across = tuple(c for c in cell.outside if c.axis != axis)
     if across and len(across) <= MAX_INCLUSION_EXCLUSION:
         # Holes across the main axis, by inclusion-exclusion: the cell without them is often a
         # prism, and each hole's share is cut to the hole's small box.
-        base = AlignedCell(cell.planes, cell.inside, tuple(c for c in cell.outside if c.axis == axis))
+        base = AlignedCell(cell.planes, cell.inside, tuple(c for c in cell.outside if c.axis == axis), cell.tilted)
         if _is_bounded(base):
             total = 0.0
             for k in range(len(across) + 1):
                 for holes in combinations(across, k):
-                    total += (-1) ** k * _volume(AlignedCell(base.planes, base.inside + holes, base.outside))
+                    total += (-1) ** k * _volume(
+                        AlignedCell(base.planes, base.inside + holes, base.outside, base.tilted)
+                    )
             return max(total, 0.0)
     return integrate(lambda t: slice_area(cell, axis, t), lo, hi, _breakpoints(cell, axis))
+
+
+def _flattest_axis(cell: AlignedCell) -> int:
+    """For a cell of planes only: the axis that the fewest tilted planes lean along (fewest breakpoints)."""
+    return min(range(3), key=lambda axis: (sum(t.n[axis] != 0.0 for t in cell.tilted), -axis))
 
 
 def cell_volume(cell: Cell) -> float:
     """The cell's volume in mm^3; ``math.inf`` when it is unbounded.
 
     Raises:
-        UnsupportedSurfaceError: the cell has a general plane or cylinder.
+        UnsupportedSurfaceError: the cell has a general cylinder.
     """
     return _volume(align(cell))
 

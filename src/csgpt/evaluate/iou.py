@@ -9,7 +9,7 @@ the pairwise intersections of their cells, taken the same way.
 - A completion cell that is unbounded makes the union infinite and the IoU 0 (the
   intersection with the bounded ground truth is finite).
 - More than :data:`MAX_TERMS` terms (many cells that all overlap one another): no IoU.
-- Cells with general planes: the CAD kernel's booleans (``csgpt[cad]``) in place of the core's.
+- Cells with general cylinders: the CAD kernel's booleans (``csgpt[cad]``) in place of the core's.
 """
 
 from __future__ import annotations
@@ -47,11 +47,11 @@ class Iou:
 
 
 def union_volume(cells: Sequence[Cell], max_terms: int = MAX_TERMS) -> float:
-    """The volume of the union of axis-aligned cells (mm^3), ``inf`` when one of them is unbounded.
+    """The volume of the union of cells (mm^3), ``inf`` when one of them is unbounded.
 
     Raises:
         GeometryError: more than ``max_terms`` inclusion-exclusion terms would be needed.
-        UnsupportedSurfaceError: a cell has a general plane or cylinder.
+        UnsupportedSurfaceError: a cell has a general cylinder.
     """
     volumes = [cell_volume(c) for c in cells]
     if any(math.isinf(v) for v in volumes):
@@ -101,7 +101,7 @@ def _kernel_iou(generated: Sequence[Cell], truth: Sequence[Cell]) -> Iou:
     try:
         from csgpt.cad.solids import cell_solid, common, fuse, part_solid, reaches_world, shape_volume, world_box
     except ImportError as e:
-        return Iou(None, f"general planes need the CAD kernel (pip install 'csgpt[cad]'): {e}")
+        return Iou(None, f"general cylinders need the CAD kernel (pip install 'csgpt[cad]'): {e}")
     world = world_box([*generated, *truth])
     if any(reaches_world(cell_solid(c, world), world) for c in truth):
         return Iou(None, "a ground-truth cell is unbounded", "kernel")
@@ -121,7 +121,7 @@ def iou(generated: Sequence[Cell], truth: Sequence[Cell]) -> Iou:
     Never raises for a bad completion: what stops the computation is the returned reason.
     """
     try:
-        if all(c.is_axis_aligned for c in (*generated, *truth)):
+        if all(c.core_supported for c in (*generated, *truth)):
             return _core_iou(generated, truth)
         return _kernel_iou(generated, truth)
     except CsgptError as e:

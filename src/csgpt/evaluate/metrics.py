@@ -54,20 +54,20 @@ BOOLEAN_METRICS = (
 
 
 def check_geometry(cells: Sequence[Cell]) -> tuple[PartCheck | None, str, str]:
-    """The checks of a part: by the core when every surface is axis-aligned, else by the CAD kernel.
+    """The checks of a part: by the core when it handles every surface, else by the CAD kernel.
 
     Returns:
         The checks (``None`` when they cannot be made), ``core`` or ``kernel``, and why there are
         none (empty when there are).
     """
-    if all(c.is_axis_aligned for c in cells):
+    if all(c.core_supported for c in cells):
         return check_part(cells), "core", ""
     try:
         from csgpt.convert.verify import check_cells
 
         return check_cells(cells), "kernel", ""
     except ImportError as e:
-        return None, "kernel", f"general planes need the CAD kernel (pip install 'csgpt[cad]'): {e}"
+        return None, "kernel", f"general cylinders need the CAD kernel (pip install 'csgpt[cad]'): {e}"
     except CsgptError as e:
         return None, "kernel", f"the CAD kernel cannot check these cells: {e}"
     except Exception as e:  # the kernel's own failures on odd untrusted geometry

@@ -1,0 +1,89 @@
+"""Convex polytopes given by half-spaces ``n . x <= d``: their corners and bounding boxes.
+
+A cell's planes, tilted ones included, bound a convex polytope; with the slabs that its inside
+cylinders keep it in, that polytope holds the cell. Its corners are the points where three of
+the planes meet and every half-space holds; the polytope is first closed by a far box, so that
+an unbounded one has corners too, and a coordinate on that box means "unbounded this way".
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from itertools import combinations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from csgpt.csg import tolerances
+
+__all__ = ["FAR", "Tilt", "corners", "polytope_box"]
+
+FAR = 1e9
+"""Half the side of the box that closes an unbounded polytope (mm): beyond any part's size."""
+
+Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
+HalfSpaces = tuple[tuple[float, float, float, float], ...]
+"""Rows ``(nx, ny, nz, d)`` of ``n . x <= d``."""
+
+
+@dataclass(frozen=True, slots=True)
+class Tilt:
+    """The half-space ``n . x <= d`` of a plane that is not perpendicular to an axis; ``n`` is a unit vector."""
+
+    n: tuple[float, float, float]
+    d: float
+
+    def evaluate(self, point: Sequence[float]) -> float:
+        """``n . x - d``: negative inside."""
+        return self.n[0] * point[0] + self.n[1] * point[1] + self.n[2] * point[2] - self.d
+
+
+@lru_cache(maxsize=4096)
+def _corners(rows: HalfSpaces) -> NDArray[np.float64]:
+    a = np.array([r[:3] for r in rows], dtype=float).reshape(-1, 3)
+    b = np.array([r[3] for r in rows], dtype=float)
+    triples = np.array(list(combinations(range(len(rows)), 3)), dtype=np.int64).reshape(-1, 3)
+    if not len(triples):
+        return np.zeros((0, 3))
+    m = a[triples]
+    det = np.linalg.det(m)
+    keep = np.abs(det) > 1e-10
+    m, rhs = m[keep], b[triples[keep]]
+    if not len(m):
+        return np.zeros((0, 3))
+    points = np.linalg.solve(m, rhs[..., None])[..., 0]
+    slack = points @ a.T - b
+    scale = tolerances.LENGTH + 1e-12 * np.abs(points).max(axis=1, keepdims=True)
+    inside = np.all(slack <= scale, axis=1)
+    found: NDArray[np.float64] = points[inside]
+    return found
+
+
+def _closed(rows: HalfSpaces) -> HalfSpaces:
+    far = tuple((s * (k == 0), s * (k == 1), s * (k == 2), FAR) for k in range(3) for s in (1.0, -1.0))
+    return rows + far
+
+
+def corners(rows: HalfSpaces) -> NDArray[np.float64]:
+    """The corners of the polytope ``n . x <= d`` closed by the far box; none when it is empty."""
+    return _corners(_closed(rows))
+
+
+def polytope_box(rows: HalfSpaces) -> Box:
+    """The polytope's bounding box; infinite bounds where it runs out to the far box, ``lo > hi`` when empty."""
+    points = corners(rows)
+    if not len(points):
+        return (math.inf, -math.inf), (math.inf, -math.inf), (math.inf, -math.inf)
+    lo, hi = points.min(axis=0), points.max(axis=0)
+
+    def bound(x: float, sign: float) -> float:
+        return sign * math.inf if abs(x) >= 0.5 * FAR else float(x)
+
+    return (
+        (bound(lo[0], -1.0), bound(hi[0], 1.0)),
+        (bound(lo[1], -1.0), bound(hi[1], 1.0)),
+        (bound(lo[2], -1.0), bound(hi[2], 1.0)),
+    )
