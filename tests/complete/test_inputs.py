@@ -108,6 +108,11 @@ def test_a_folder_is_not_called_missing(tmp_path):
         read_input(tmp_path / "missing.py")
 
 
+def test_a_file_without_end_is_refused_unread():
+    with pytest.raises(CsgptError, match="the script is over"):
+        read_input("/dev/zero")
+
+
 def test_a_path_that_names_openmc_is_a_path(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "parts").mkdir()

@@ -69,7 +69,7 @@ def read_input(source: Script | str | Path) -> Script:
     path = Path(source)
     if path.is_dir():
         raise CsgptError(f"{path} is a folder: give a script (.py) or a STEP file (.step, .stp)")
-    if not path.is_file():
+    if not path.exists():
         raise CsgptError(f"{path}: no such file; give a script (.py) or a STEP file (.step, .stp)")
     if path.suffix.lower() in STEP_SUFFIXES:
         return _converted(path)
