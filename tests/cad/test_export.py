@@ -131,12 +131,12 @@ def test_a_part_with_tilted_planes_exports_with_its_exact_volume(tmp_path):
 
     from csgpt.csg.cells import Cell
     from csgpt.csg.surfaces import ZCylinder
-    from csgpt.render.polytope import region_of, region_volume
+    from csgpt.csg.volume import cell_volume
 
     plate, wedge = EXAMPLES["chamfered_block"]().cells
     solid_plate = Cell(tuple(h for h in plate.halfspaces if not isinstance(h.surface, ZCylinder)))
     hole = math.pi * 6.0**2 * 12.0  # the hole meets no chamfer
-    exact = region_volume(region_of(solid_plate.halfspaces)) - hole + region_volume(region_of(wedge.halfspaces))
+    exact = cell_volume(solid_plate) - hole + cell_volume(wedge)
     step = export_part((plate,), (wedge,), tmp_path / "chamfered.step")
     assert abs(shape_volume(read_step(step.path)) - exact) <= 1e-6 * exact
     glb = export_part((plate,), (wedge,), tmp_path / "chamfered.glb")

@@ -14,7 +14,7 @@ What :mod:`csgpt.annotate.describe` puts into words, decided by exact geometry (
 - *Tilted cuts.* A piece of planes whose tilted planes cut its box (the box of all its planes)
   to about half of it or less (:data:`WEDGE`) is a *wedge*; otherwise each tilted plane that cuts the box is a
   *chamfer* when it takes at most :data:`CHAMFER` of the box away, else a *sloped face*. These
-  shares are volumes of convex polytopes, exact (:mod:`csgpt.render.polytope`). A piece with
+  shares are volumes of convex polytopes, exact (:func:`csgpt.csg.volume.cell_volume`). A piece with
   tilted cuts is never merged with another.
 - *Touches.* How a piece touches what it is attached to: the input, and the output pieces
   larger than itself (a boss sits on a plate, not the plate under the boss). Across a z plane
@@ -29,7 +29,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from csgpt.csg import tolerances
-from csgpt.csg.aligned import AlignedCell, Circle, align
+from csgpt.csg.aligned import AlignedCell, Circle, align, axis_box
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.contact import contact_area
 from csgpt.csg.surfaces import (
@@ -46,7 +46,6 @@ from csgpt.csg.surfaces import (
 )
 from csgpt.csg.volume import cell_volume, overlap_volume, slice_area
 from csgpt.errors import CsgptError, GeometryError
-from csgpt.render.polytope import region_box, region_of, region_volume
 
 __all__ = ["CHAMFER", "SAME", "WEDGE", "Piece", "contacts", "read_pieces", "solid_halfspaces"]
 
@@ -135,15 +134,15 @@ def _tilted_piece(index: int, cell: Cell, volume: float) -> Piece:
     planes = [h for h in cell.halfspaces if isinstance(h.surface, (AxisPlane, Plane))]
     axis_planes = [h for h in planes if isinstance(h.surface, AxisPlane)]
     tilted = [h for h in planes if isinstance(h.surface, Plane)]
-    box = region_box(region_of(planes))
+    box = axis_box(Cell(tuple(planes)))
     lo, hi = [iv[0] for iv in box], [iv[1] for iv in box]
     bounds = [Halfspace(_PLANES[k](lo[k]), 1) for k in range(3)] + [Halfspace(_PLANES[k](hi[k]), -1) for k in range(3)]
     whole = math.prod(b - a for a, b in box)
-    if region_volume(region_of([*axis_planes, *bounds, *tilted])) <= WEDGE * whole:
+    if cell_volume(Cell((*axis_planes, *bounds, *tilted))) <= WEDGE * whole:
         return Piece([index], "wedge", lo, hi, volume=volume)
     cuts = []
     for h in tilted:
-        taken = whole - region_volume(region_of([*bounds, h]))
+        taken = whole - cell_volume(Cell((*bounds, h)))
         if taken > SAME * whole:
             cuts.append("chamfer" if taken <= CHAMFER * whole else "sloped face")
     return Piece([index], "box", lo, hi, volume=volume, cuts=tuple(cuts))

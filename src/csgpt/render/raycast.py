@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from csgpt.csg.aligned import axis_box
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import (
     AxisCylinder,
@@ -32,7 +33,6 @@ from csgpt.csg.surfaces import (
     other_axes,
 )
 from csgpt.errors import UnsupportedSurfaceError
-from csgpt.render.polytope import region_box, region_of
 
 __all__ = ["RayCell", "first_hits"]
 
@@ -108,7 +108,7 @@ class RayCell:
 
         Tilted planes cut the box of the axis planes and cylinders further: the box is then that
         of the corners of all the planes and the cylinders' bounding planes
-        (:mod:`csgpt.render.polytope`), so a wedge closed by a tilted plane alone is bounded.
+        (:func:`csgpt.csg.aligned.axis_box`), so a wedge closed by a tilted plane alone is bounded.
         """
         lo = [v for v, _ in self.lo]
         hi = [v for v, _ in self.hi]
@@ -122,7 +122,7 @@ class RayCell:
         slabs = [Halfspace(axis_planes[k](lo[k]), 1) for k in range(3) if math.isfinite(lo[k])]
         slabs += [Halfspace(axis_planes[k](hi[k]), -1) for k in range(3) if math.isfinite(hi[k])]
         slabs += [Halfspace(Plane(*n, offset), -1) for n, offset, _ in self.tilted]
-        return region_box(region_of(slabs))
+        return axis_box(Cell(tuple(slabs)))
 
 
 def _cylinder_interval(c: AxisCylinder, o: Array, d: Array) -> tuple[Array, Array]:
