@@ -126,8 +126,9 @@ def test_a_corrupt_line_inside_the_manifest_is_skipped_and_said_and_the_records_
         f"{tmp_path / MANIFEST}:3: not a record with source, part_id, status; line skipped",
     ]
     assert (tmp_path / MANIFEST).read_text() == text  # nothing is cut from the file
-    with pytest.warns(UserWarning, match=r"manifest.jsonl:2: not JSON; line skipped"):
+    with pytest.warns(UserWarning) as caught:  # a caller that asks for no list is warned
         assert len(read_manifest(tmp_path)) == 3
+    assert [str(w.message) for w in caught] == problems
 
 
 def test_a_whole_last_line_without_its_end_is_kept_and_ended(tmp_path):
