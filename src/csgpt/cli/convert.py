@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import re
+import sys
 from typing import Any
 
-from csgpt.convert.convert import ConvertOptions
+from csgpt.convert.convert import SURFACE_FILTERS, ConvertOptions
 
 __all__ = ["add_parser", "add_convert_options", "options_from"]
 
@@ -21,22 +24,26 @@ def add_convert_options(p: argparse.ArgumentParser) -> None:
         help="largest relative difference between the cells' volume and the CAD solid's",
     )
     p.add_argument("--time-limit", type=float, default=defaults.time_limit, help="seconds per file before a time-out")
+    p.add_argument(
+        "--surfaces",
+        choices=SURFACE_FILTERS,
+        default=defaults.surfaces,
+        help="faces a part may have: aligned (the paper's: axis-aligned planes, axis-parallel cylinders) "
+        "or planes (tilted planes too, as chamfers make, with axis-parallel cylinders)",
+    )
     p.add_argument("--workers", type=int, default=2, help="worker processes (local executor)")
     p.add_argument("--executor", choices=("local", "ray"), default="local", help="where the per-file work runs")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def options_from(args: argparse.Namespace) -> ConvertOptions:
-    problems = []
-    if args.min_cells < 1:
-        problems.append("--min-cells must be at least 1")
-    if args.max_cells < args.min_cells:
-        problems.append("--max-cells must be at least --min-cells")
-    if args.time_limit <= 0:
-        problems.append("--time-limit must be positive")
-    if problems:
-        raise SystemExit("csgpt: " + "; ".join(problems))
-    return ConvertOptions(args.min_cells, args.max_cells, args.volume_tolerance, args.time_limit)
+    options = ConvertOptions(args.min_cells, args.max_cells, args.volume_tolerance, args.time_limit, args.surfaces)
+    problems = options.problems()
+    if problems:  # the options' field names, spelled as the flags
+        fields = re.compile(r"\b(" + "|".join(f.name for f in dataclasses.fields(ConvertOptions)) + r")\b")
+        flags = [fields.sub(lambda m: "--" + m.group(1).replace("_", "-"), p) for p in problems]
+        raise SystemExit("csgpt: " + "; ".join(flags))
+    return options
 
 
 def add_parser(sub: Any) -> None:
@@ -52,6 +59,8 @@ def run(args: argparse.Namespace) -> int:
 
     options = options_from(args)
     summary = convert_all(args.inputs, args.output, options, args.workers, args.executor, not args.no_progress)
+    for problem in summary.problems:
+        print(f"csgpt convert: {problem}", file=sys.stderr)
     rejected = ", ".join(f"{k} {v}" for k, v in sorted(summary.rejected.items())) or "none"
     print(
         f"converted {summary.converted}, rejected {sum(summary.rejected.values())} ({rejected}), "

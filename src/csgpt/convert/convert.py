@@ -2,8 +2,10 @@
 
 The steps, each of which either passes or rejects the file with its reason:
 
-1. read the STEP with the CAD kernel (unreadable file; faces that are not axis-aligned planes
-   or axis-parallel cylinders are an unsupported surface, named by kind);
+1. read the STEP with the CAD kernel (unreadable file; a part whose size or place the script
+   format cannot hold, as a wrong length unit makes it, is out of range; faces the surface
+   filter does not keep are an unsupported surface, named by kind: the paper's ``aligned``
+   keeps axis-aligned planes and axis-parallel cylinders, ``planes`` tilted planes as well);
 2. decompose it with GEOUNED (GEOUNED error) and read GEOUNED's script without running it;
 3. turn the cells into mm with axis-aligned surfaces where GEOUNED's auxiliary planes allow;
 4. drop cells of no volume (GEOUNED leaves slivers; an unbounded cell is a bad cell), then
@@ -16,7 +18,9 @@ The steps, each of which either passes or rejects the file with its reason:
    (:data:`csgpt.convert.geouned_run.FALLBACK_SETTINGS`). The manifest records which
    settings and repairs gave the accepted cells, and how the settings before them failed.
 
-A converted part is written as a script; nothing is written for a rejected one.
+The cells are verified as the part's script holds them (its numbers rounded), and the script is
+written only once it reads back through the script reader (:data:`PART_LIMITS`) as those very
+cells (else the reader refused it); nothing is written for a rejected one.
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from csgpt.convert.geouned_cells import project_cells
 from csgpt.convert.geouned_repair import continue_tangent_faces, separate_solids
@@ -39,17 +43,43 @@ from csgpt.convert.geouned_run import (
     run_geouned,
 )
 from csgpt.convert.geouned_script import GeounedScript, read_geouned_script
-from csgpt.convert.step_file import StepSolid, read_step, union_volume, unsupported_faces
+from csgpt.convert.step_file import SUPPORTED_FACES, StepSolid, read_step, union_volume, unsupported_faces
 from csgpt.convert.verify import KernelCells, cell_volumes, check_cells, open_sides
 from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import XPlane, YPlane, ZPlane
-from csgpt.errors import CsgptError
+from csgpt.errors import CsgptError, ScriptError
+from csgpt.script.reader import Limits
 
-__all__ = ["ConvertOptions", "ConversionRecord", "REASONS", "convert_one", "part_id"]
+__all__ = [
+    "MIN_SIZE",
+    "PART_LIMITS",
+    "REASONS",
+    "SURFACE_FILTERS",
+    "ConversionRecord",
+    "ConvertOptions",
+    "Surfaces",
+    "convert_one",
+    "part_id",
+]
+
+Surfaces = Literal["aligned", "planes"]
+"""A surface filter: the face kinds a part may have (see :data:`csgpt.convert.step_file.SUPPORTED_FACES`)."""
+
+SURFACE_FILTERS: tuple[Surfaces, ...] = ("aligned", "planes")
+
+PART_LIMITS = Limits(max_chars=2_000_000, max_surfaces=5000, max_cells=1000)
+"""The script reader's limits for a part file: every part the converter writes reads back under
+them, and the dataset builder reads parts with them. Numbers keep the reader's default bound."""
+
+MIN_SIZE = 0.1
+"""The smallest part (mm across) the converter takes: smaller, its cells come near the volume
+tolerance (1e-6 mm^3) and the script format's 6 decimals. A part that small, or one that reaches
+past the reader's bound on numbers, has a wrong length unit more often than not."""
 
 REASONS = (
     "unreadable",
+    "out_of_range",
     "unsupported_surface",
     "geouned_error",
     "too_few_cells",
@@ -57,6 +87,7 @@ REASONS = (
     "bad_cell",
     "overlap",
     "volume_mismatch",
+    "reader_refused",
     "timeout",
     "crash",
 )
@@ -79,12 +110,32 @@ class ConvertOptions:
         max_cells: most cells a part may have (the paper: 10).
         volume_tolerance: largest relative difference between the cells' and the CAD volume.
         time_limit: seconds one file may take before it is rejected as a time-out.
+        surfaces: the surface filter: ``aligned`` (the paper's: axis-aligned planes and
+            axis-parallel cylinders) or ``planes`` (tilted planes too, with axis-parallel cylinders).
     """
 
     min_cells: int = 2
     max_cells: int = 10
     volume_tolerance: float = 1e-3
     time_limit: float = 120.0
+    surfaces: Surfaces = "aligned"
+
+    def problems(self) -> list[str]:
+        """What is wrong with the options (nothing: an empty list), every problem at once."""
+        found = []
+        if self.min_cells < 1:
+            found.append("min_cells must be at least 1")
+        if self.max_cells < self.min_cells:
+            found.append("max_cells must be at least min_cells")
+        if self.max_cells > PART_LIMITS.max_cells:
+            found.append(f"max_cells must be at most {PART_LIMITS.max_cells}, the most cells a part file may hold")
+        if not self.volume_tolerance > 0:
+            found.append("volume_tolerance must be positive")
+        if not self.time_limit > 0:
+            found.append("time_limit must be positive")
+        if self.surfaces not in SUPPORTED_FACES:
+            found.append(f"surfaces must be one of {', '.join(SUPPORTED_FACES)}, not {self.surfaces!r}")
+        return found
 
 
 @dataclass
@@ -187,6 +238,59 @@ def _verify(cells: Sequence[Cell], cad_volume: float, options: ConvertOptions, k
     return total
 
 
+def _check_size(step: StepSolid) -> None:
+    """Refuse at once a part that the script format cannot hold (see :data:`MIN_SIZE`)."""
+    low, high = step.box
+    reach = max(abs(v) for v in (*low, *high))
+    limit = PART_LIMITS.max_abs_number
+    if reach > limit:
+        raise _Rejected(
+            "out_of_range",
+            f"the part reaches {reach:.4g} mm from the origin, past the script format's {limit:g} mm: "
+            "check the STEP file's length unit",
+        )
+    size = max(h - lo for lo, h in zip(low, high))
+    if size < MIN_SIZE:
+        raise _Rejected(
+            "out_of_range",
+            f"the part is {size:.4g} mm across, less than {MIN_SIZE:g} mm: check the STEP file's length unit",
+        )
+
+
+def _read_back(cells: Sequence[Cell], source: str) -> tuple[str, tuple[Cell, ...]]:
+    """The part's script and the cells the script reader reads from it (under :data:`PART_LIMITS`).
+
+    Raises:
+        _Rejected: the reader refuses the script (``reader_refused``).
+    """
+    from csgpt.script import read_script, write_script
+
+    try:
+        text = write_script(cells)
+        return text, read_script(text, source, PART_LIMITS).cells
+    except (ScriptError, ValueError) as e:
+        raise _Rejected("reader_refused", f"the part's script does not read back: {e}", len(cells)) from None
+
+
+def _as_written(cells: Sequence[Cell]) -> tuple[Cell, ...]:
+    """The cells as the part's script holds them (numbers rounded, planes as the writer puts
+    them): the cells verified are the cells written."""
+    return _read_back(cells, "<part>")[1] if cells else ()
+
+
+def _script_of(cells: Sequence[Cell], out: Path) -> str:
+    """The part's script, once it reads back as the very cells verified.
+
+    Raises:
+        _Rejected: the reader refuses it, or reads other cells (``reader_refused``).
+    """
+    text, read = _read_back(cells, str(out))
+    if read != tuple(cells):
+        changed = next((i for i, (a, b) in enumerate(zip(read, cells)) if a != b), min(len(read), len(cells)))
+        raise _Rejected("reader_refused", f"the part's script reads back with another cell C{changed + 1}", len(cells))
+    return text
+
+
 def _count(cells: Sequence[Cell], options: ConvertOptions) -> None:
     if len(cells) < options.min_cells:
         raise _Rejected("too_few_cells", f"{len(cells)} cells, fewer than {options.min_cells}", len(cells))
@@ -240,7 +344,7 @@ def _attempt(
 def _verified(script: GeounedScript, step: StepSolid, options: ConvertOptions) -> _Accepted:
     """The script's cells in mm, less empty ones, verified (repaired where the CAD proves it)."""
     solids = [project_cells(solid) for solid in script.solids]
-    cells = tuple(c for solid in solids for c in solid)
+    cells = _as_written([c for solid in solids for c in solid])
     labels = tuple(k for k, solid in enumerate(solids) for _ in solid)
     kernel = KernelCells((*cells, _box_cell(step.box)))
     cells, labels, notes = _without_empty_cells(cells, labels, step.box, kernel)
@@ -287,8 +391,6 @@ def convert_one(
     source: str | Path, output_dir: str | Path, options: ConvertOptions = ConvertOptions()
 ) -> ConversionRecord:
     """Convert one STEP file; writes ``<output_dir>/<part_id>.py`` when it passes every check."""
-    from csgpt.script.writer import write_script
-
     start = time.perf_counter()
     record = ConversionRecord(str(source), part_id(source), "rejected")
     try:
@@ -298,7 +400,8 @@ def convert_one(
             raise _Rejected("unreadable", str(e)) from None
         record.faces = dict(step.faces)
         record.cad_volume = step.volume
-        unsupported = unsupported_faces(step)
+        _check_size(step)
+        unsupported = unsupported_faces(step, options.surfaces)
         if unsupported:
             raise _Rejected("unsupported_surface", ", ".join(unsupported))
         accepted, settings, failures = _first_accepted(source, step, options, record)
@@ -308,8 +411,9 @@ def convert_one(
         earlier = [f"{s.name} settings: {r.reason}: {r.detail}" for s, r in failures]
         record.detail = "; ".join([*accepted.notes, *earlier])
         out = Path(output_dir) / f"{record.part_id}.py"
+        text = _script_of(cells, out)
         tmp = out.with_suffix(".tmp")
-        tmp.write_text(write_script(cells), encoding="utf-8")
+        tmp.write_text(text, encoding="utf-8")
         tmp.replace(out)  # atomic: a part file is whole or absent
         record.status, record.output = "converted", str(out)
     except _Rejected as r:

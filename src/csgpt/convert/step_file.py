@@ -13,7 +13,7 @@ from typing import Any
 
 from csgpt.errors import CsgptError
 
-__all__ = ["StepSolid", "read_step", "union_volume", "unsupported_faces"]
+__all__ = ["SUPPORTED_FACES", "StepSolid", "read_step", "union_volume", "unsupported_faces"]
 
 ALIGNED = 5e-7
 """How far from a coordinate axis a plane's normal or a cylinder's axis may point, as ``1 - |cos|``.
@@ -103,9 +103,24 @@ def read_step(path: str | Path) -> StepSolid:
     return StepSolid(shape, abs(props.Mass()), solids, faces, box)
 
 
-def unsupported_faces(step: StepSolid) -> list[str]:
-    """Face kinds that are not axis-aligned planes or axis-parallel cylinders, most common first."""
-    return [kind for kind, _ in step.faces.most_common() if kind not in ("plane", "cylinder")]
+SUPPORTED_FACES: dict[str, frozenset[str]] = {
+    "aligned": frozenset({"plane", "cylinder"}),
+    "planes": frozenset({"plane", "tilted plane", "cylinder"}),
+}
+"""The face kinds each surface filter keeps: ``aligned`` is the paper's (axis-aligned planes and
+axis-parallel cylinders); ``planes`` also keeps tilted planes (chamfers, wedges)."""
+
+
+def unsupported_faces(step: StepSolid, surfaces: str = "aligned") -> list[str]:
+    """Face kinds that the surface filter ``surfaces`` does not keep, most common first.
+
+    Raises:
+        ValueError: ``surfaces`` is not a filter of :data:`SUPPORTED_FACES`.
+    """
+    if surfaces not in SUPPORTED_FACES:
+        raise ValueError(f"surfaces must be one of {', '.join(SUPPORTED_FACES)}, not {surfaces!r}")
+    kept = SUPPORTED_FACES[surfaces]
+    return [kind for kind, _ in step.faces.most_common() if kind not in kept]
 
 
 def union_volume(step: StepSolid) -> float:
