@@ -148,3 +148,36 @@ def test_loads_with_datasets(parts_dir, tmp_path):
     assert (out / "parts_by_cells.png").stat().st_size > 1000
     assert Path(out / "dataset.json").exists()
     assert np.isin(list(summary.cell_counts), [len(b().cells) for b in EXAMPLES.values()]).all()
+
+
+def test_bad_parts_are_skipped_with_their_reason_and_the_build_goes_on(tmp_path):
+    from csgpt.csg import Cell, Halfspace, XPlane, YPlane, ZPlane
+
+    good = {name: EXAMPLES[name]().cells for name in ("boss_plate", "bracket")}
+    box = EXAMPLES["boss_plate"]().cells[0]
+    folder = write_parts_dir(tmp_path / "parts", {"a-far": good["boss_plate"], **good, "c-twice": (box, box)})
+    far = (folder / "a-far.py").read_text().replace("x0=0.0", "x0=-2000000.0", 1)  # a part 2 km long
+    (folder / "a-far.py").write_text(far)
+    open_cell = Cell((Halfspace(XPlane(0.0), 1), Halfspace(YPlane(0.0), 1), Halfspace(ZPlane(0.0), 1)))
+    write_parts_dir(tmp_path / "more", {"d-open": (open_cell, box)})
+    (folder / "d-open.py").write_text((tmp_path / "more" / "d-open.py").read_text())
+    lines = (folder / "manifest.jsonl").read_text().splitlines()
+    lines[1:1] = ['{"source": "x.step", "part_id": "x", "st', json.dumps({"source": "e.step", "part_id": "e-missing",
+                  "status": "converted"}), json.dumps({"source": "d.step", "part_id": "d-open", "status": "converted"}),
+                  json.dumps({"source": "f.step", "part_id": "../../f", "status": "converted"})]  # fmt: skip
+    (folder / "manifest.jsonl").write_text("\n".join(lines) + "\n")
+
+    out = tmp_path / "data"
+    summary = build_dataset(folder, out, DatasetOptions(variant="cut", workers=1), progress=False)
+    assert summary.parts == 2 and summary.skipped == 6
+    manifest = json.loads((out / "dataset.json").read_text())
+    assert sorted(p["part_id"] for p in manifest["parts"]) == ["boss_plate", "bracket"]
+    reasons = {s["part_id"]: s["reason"] for s in manifest["skipped"]}
+    assert reasons[None] == f"{folder / 'manifest.jsonl'}:2: not JSON; line skipped"
+    assert "a-far.py:2:" in reasons["a-far"] and "is out of range" in reasons["a-far"]
+    assert "e-missing.py" in reasons["e-missing"] and "cannot read the script" in reasons["e-missing"]
+    assert reasons["../../f"].endswith("part id '../../f' is not a file name")
+    assert reasons["c-twice"] == "cells C1 and C2 overlap by 8000 mm^3"
+    assert reasons["d-open"] == "cell C1 is unbounded or empty"
+    rows = [*iter_rows(out, "train"), *iter_rows(out, "test")]
+    assert {r["part_id"] for r in rows} == {"boss_plate", "bracket"}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -29,7 +30,8 @@ def _dataset_options(args: argparse.Namespace, workers: int) -> DatasetOptions:
 def _print(summary: Any, output: str) -> None:
     rows = ", ".join(f"{k} {v}" for k, v in summary.rows.items())
     print(
-        f"{summary.parts} parts ({summary.duplicates} duplicates removed, {summary.disconnected} disconnected); "
+        f"{summary.parts} parts ({summary.duplicates} duplicates removed, {summary.disconnected} disconnected, "
+        f"{summary.skipped} bad parts skipped: dataset.json says why); "
         f"pairs: {rows}; cells per part: {summary.cell_counts}; written to {output} "
         f"(dataset.json, parts_by_cells.png)"
     )
@@ -66,6 +68,8 @@ def run_build(args: argparse.Namespace) -> int:
 
     parts = Path(args.output) / "parts"
     converted = convert_all(args.inputs, parts, options_from(args), args.workers, args.executor, not args.no_progress)
+    for problem in converted.problems:
+        print(f"csgpt build: {problem}", file=sys.stderr)
     rejected = ", ".join(f"{k} {v}" for k, v in sorted(converted.rejected.items())) or "none"
     print(f"converted {converted.converted}, rejected {sum(converted.rejected.values())} ({rejected})")
     summary = build_dataset(parts, args.output, _dataset_options(args, args.workers), not args.no_progress)

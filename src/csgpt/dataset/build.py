@@ -6,6 +6,10 @@ of the part id (stable when parts are added); for each part, build its adjacency
 orderings and cuts (see :mod:`csgpt.dataset.orderings`) and write each pair as scripts; then
 write the shards, a manifest and the statistics.
 
+A bad part never stops the build: a part whose file is missing or that the script reader
+refuses, a manifest line that cannot be read, and a part whose cells are unbounded, empty or
+overlapping (or cannot be checked) are skipped, each with its reason in ``dataset.json``.
+
 Per-part results are kept in ``<out>/.work/``; a stopped build started again reuses them, and
 the shards are assembled from them in part order, so the same inputs and seed give the same
 bytes.
@@ -29,9 +33,8 @@ from csgpt.dataset.canonical import at_origin, signature
 from csgpt.dataset.orderings import VARIANTS, splits
 from csgpt.errors import CsgptError
 from csgpt.script import read_script_file, write_pair
-from csgpt.script.reader import Limits
 
-__all__ = ["DatasetOptions", "DatasetSummary", "build_dataset", "load_parts", "in_test_split"]
+__all__ = ["DatasetOptions", "DatasetSummary", "Skipped", "build_dataset", "in_test_split", "load_parts"]
 
 COLUMNS = ("part_id", "input", "output", "reuse", "input_cells", "output_cells", "variant", "ordering", "cut", "text")
 
@@ -72,11 +75,31 @@ class DatasetOptions:
 
 @dataclass(frozen=True)
 class DatasetSummary:
+    """What a build made.
+
+    Attributes:
+        parts: parts whose pairs are in the shards.
+        duplicates: parts left out as copies of another.
+        disconnected: parts (among ``parts``) whose cells do not all connect.
+        rows: pairs by split.
+        cell_counts: parts by number of cells.
+        skipped: parts and manifest lines left out as bad (``dataset.json`` has each reason).
+    """
+
     parts: int
     duplicates: int
     disconnected: int
     rows: dict[str, int]
     cell_counts: dict[int, int]
+    skipped: int = 0
+
+
+@dataclass(frozen=True)
+class Skipped:
+    """A part (or a manifest line: ``part_id`` None) left out of the dataset, and why."""
+
+    part_id: str | None
+    reason: str
 
 
 def in_test_split(part_id: str, test_percent: int) -> bool:
@@ -84,23 +107,44 @@ def in_test_split(part_id: str, test_percent: int) -> bool:
     return int(hashlib.sha256(part_id.encode()).hexdigest()[:8], 16) % 100 < test_percent
 
 
-def load_parts(parts_dir: str | Path) -> list[tuple[str, tuple[Cell, ...]]]:
+def load_parts(parts_dir: str | Path, skipped: list[Skipped] | None = None) -> list[tuple[str, tuple[Cell, ...]]]:
     """The converted parts of a ``csgpt convert`` folder, by part id.
 
-    Raises:
-        CsgptError: the folder has no manifest, or a part it lists is missing or unreadable.
-    """
-    folder = Path(parts_dir)
-    from csgpt.convert.runner import read_manifest
+    Args:
+        parts_dir: the folder.
+        skipped: where to record the parts and manifest lines left out, with their reasons: a
+            manifest line that cannot be read, a part id that is no file name, a part file that
+            is missing or that the script reader refuses (under the converter's
+            :data:`~csgpt.convert.convert.PART_LIMITS`). Without it, the first such part raises.
 
-    records = read_manifest(folder)
-    if not records and not (folder / "manifest.jsonl").exists():
-        raise CsgptError(f"{folder}: no manifest.jsonl; make the parts with `csgpt convert STEP... -o {folder}`")
+    Raises:
+        CsgptError: the folder has no manifest; without ``skipped``, a bad part.
+    """
+    from csgpt.convert.convert import PART_LIMITS
+    from csgpt.convert.runner import MANIFEST, read_manifest
+
+    folder = Path(parts_dir)
+    if not (folder / MANIFEST).is_file():
+        raise CsgptError(f"{folder}: no {MANIFEST}; make the parts with `csgpt convert STEP... -o {folder}`")
+    problems: list[str] = []
+    records = read_manifest(folder, problems)
+    bad = [Skipped(None, p) for p in problems]
     parts = {}
     for r in records:
-        if r["status"] == "converted":
-            path = folder / f"{r['part_id']}.py"
-            parts[r["part_id"]] = read_script_file(path, Limits(max_cells=1000, max_surfaces=5000)).cells
+        if r["status"] != "converted":
+            continue
+        pid = r["part_id"]
+        if Path(pid).name != pid or pid in ("", ".", ".."):
+            bad.append(Skipped(pid, f"{folder / MANIFEST}: part id {pid!r} is not a file name"))
+            continue
+        try:
+            parts[pid] = read_script_file(folder / f"{pid}.py", PART_LIMITS).cells
+        except CsgptError as e:
+            bad.append(Skipped(pid, str(e)))
+    if skipped is None and bad:
+        raise CsgptError(bad[0].reason)
+    if skipped is not None:
+        skipped.extend(bad)
     return sorted(parts.items())
 
 
@@ -109,6 +153,16 @@ def _pairs_of(part_id: str, cells: tuple[Cell, ...], options: DatasetOptions) ->
     from csgpt.convert.verify import check_cells
 
     report = check_cells(cells)
+    if not report.cells_valid:
+        bad = [f"C{i + 1}" for i, (v, b) in enumerate(zip(report.volumes, report.bounded)) if not b or v <= 0.0]
+        names = ", ".join(bad)
+        raise CsgptError(
+            f"cells {names} are unbounded or empty" if len(bad) > 1 else f"cell {names} is unbounded or empty"
+        )
+    if not report.overlap_free:
+        (i, j), v = next(iter(report.overlaps.items()))
+        more = f" (and {len(report.overlaps) - 1} more pairs)" if len(report.overlaps) > 1 else ""
+        raise CsgptError(f"cells C{i + 1} and C{j + 1} overlap by {v:.4g} mm^3{more}")
     edges = sorted(set(report.contacts) | set(report.overlaps))
     seed = int(hashlib.sha256(f"{options.seed}:{part_id}".encode()).hexdigest()[:16], 16)
     rows, seen = [], set()
@@ -151,8 +205,12 @@ def _write_atomic(path: Path, data: bytes) -> None:
 
 
 def _do_part(args: tuple[str, tuple[Cell, ...], DatasetOptions, str]) -> str:
+    """One part's pairs, or why it is skipped, written to its work file."""
     part_id, cells, options, path = args
-    result = _pairs_of(part_id, cells, options)
+    try:
+        result = _pairs_of(part_id, cells, options)
+    except CsgptError as e:  # a bad part is skipped with its reason; the build goes on
+        result = {"part_id": part_id, "skipped": str(e)}
     _write_atomic(Path(path), json.dumps(result, sort_keys=True).encode())
     return part_id
 
@@ -199,13 +257,17 @@ def build_dataset(
     options.check()
     out = Path(output_dir)
     (out / ".work").mkdir(parents=True, exist_ok=True)
-    parts = [(pid, at_origin(cells)) for pid, cells in load_parts(parts_dir)]
-
+    skipped: list[Skipped] = []
     kept: dict[str, tuple[Cell, ...]] = {}
     duplicate_of: dict[str, str] = {}
     first_by_signature: dict[str, str] = {}
-    for pid, cells in parts:
-        sig = signature(cells)
+    for pid, found in load_parts(parts_dir, skipped):
+        try:
+            cells = at_origin(found)
+            sig = signature(cells)
+        except (CsgptError, ValueError, ArithmeticError) as e:  # a part the canonical form cannot take
+            skipped.append(Skipped(pid, f"cannot be moved to the origin: {type(e).__name__}: {e}"))
+            continue
         if sig in first_by_signature:
             duplicate_of[pid] = first_by_signature[sig]
         else:
@@ -232,7 +294,13 @@ def build_dataset(
     if bar is not None:
         bar.close()
 
-    results = [json.loads(_work_path(out, pid, options).read_text()) for pid in kept]
+    results = []
+    for pid in kept:
+        result = json.loads(_work_path(out, pid, options).read_text())
+        if "skipped" in result:
+            skipped.append(Skipped(pid, result["skipped"]))
+        else:
+            results.append(result)
     rows: dict[str, list[dict[str, Any]]] = {"train": [], "test": []}
     split_of = {}
     for r in results:
@@ -247,11 +315,12 @@ def build_dataset(
     for r in results:
         cell_counts[r["cells"]] = cell_counts.get(r["cells"], 0) + 1
     summary = DatasetSummary(
-        parts=len(kept),
+        parts=len(results),
         duplicates=len(duplicate_of),
         disconnected=sum(not r["connected"] for r in results),
         rows={k: len(v) for k, v in rows.items()},
         cell_counts=dict(sorted(cell_counts.items())),
+        skipped=len(skipped),
     )
     manifest = {
         "options": {k: v for k, v in asdict(options).items() if k != "workers"},
@@ -268,6 +337,7 @@ def build_dataset(
             for r in results
         ],
         "duplicates": [{"part_id": d, "duplicate_of": k} for d, k in sorted(duplicate_of.items())],
+        "skipped": [asdict(s) for s in skipped],
     }
     _write_atomic(out / "dataset.json", (json.dumps(manifest, indent=1, sort_keys=True) + "\n").encode())
     from csgpt.dataset.stats import write_cell_count_figure
