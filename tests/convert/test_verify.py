@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from csgpt.csg import Cell, Halfspace, XPlane, YPlane, ZCylinder, ZPlane, cell_volume
+from csgpt.csg import Cell, Halfspace, XPlane, YPlane, ZCylinder, ZPlane, cell_volume, check_part
 from csgpt.csg.surfaces import Plane
 
 pytest.importorskip("OCP")
@@ -47,10 +47,19 @@ def test_solids_are_built_once_and_kept_for_every_check():
     kernel = KernelCells([inside, beyond])
     assert cell_volumes([inside, beyond], kernel) == pytest.approx([50.0, 50.0], rel=1e-9)
     solid = kernel.solid(inside)
-    report = check_cells([inside, beyond], kernel)
+    report = kernel.check([inside, beyond])
     assert kernel.solid(inside) is solid
     assert report.overlap_free and report.connected and report.contacts[0, 1] == pytest.approx(10 * math.sqrt(2))
-    assert not check_cells([inside, beyond], kernel, contacts=False).contacts
+    assert not kernel.check([inside, beyond], contacts=False).contacts
+
+
+def test_tilted_planes_take_the_exact_route():
+    tilted = Halfspace(Plane(a=1.0, b=1.0, c=0.0, d=10.0), -1)  # x + y < 10
+    box = (Halfspace(XPlane(0.0), 1), Halfspace(YPlane(0.0), 1), Halfspace(ZPlane(0.0), 1), Halfspace(ZPlane(1.0), -1))
+    inside = Cell(box + (tilted,))
+    beyond = Cell((Halfspace(XPlane(10.0), -1), Halfspace(YPlane(10.0), -1), -tilted) + box)
+    assert check_cells([inside, beyond]) == check_part([inside, beyond])
+    assert check_cells([inside, beyond]).contacts[0, 1] == pytest.approx(10 * math.sqrt(2), rel=1e-12)
 
 
 def test_axis_aligned_cells_take_the_exact_route():

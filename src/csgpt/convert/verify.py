@@ -1,8 +1,10 @@
 """Verifying a conversion: the exact checks of the core, or the CAD kernel's where the core has none.
 
-GEOUNED sometimes leaves auxiliary planes that are not axis-aligned; the core does not model
-those, so cells with them are checked on the CAD kernel instead (:class:`KernelCells`): each
-cell's solid once, kept for every later check, and only the pairs whose boxes meet.
+The core checks planes of any direction (GEOUNED's auxiliary planes among them) and
+axis-parallel cylinders; cells with other surfaces are checked on the CAD kernel instead
+(:class:`KernelCells`): each cell's solid once, kept for every later check, and only the pairs
+whose boxes meet. The kernel's solids also serve the conversion itself (cutting cells at the
+part's box, finding their open sides, repairs).
 
 OCCT's booleans slip now and then on tangent geometry, and then they slip big: a cell's solid
 comes out empty, or a face goes missing (a chord plane through the point where a cylinder

@@ -19,6 +19,17 @@ from csgpt.csg.surfaces import (
 )
 from csgpt.csg.volume import cell_volume, is_bounded, is_empty, overlap_volume
 
+
+def clear_caches() -> None:
+    """Forget the corners and breakpoints kept for the cells seen so far (to time the checks cold)."""
+    from csgpt.csg.events import fixed_corners, tilted_events
+    from csgpt.csg.polytope import clear_corners
+
+    clear_corners()
+    tilted_events.cache_clear()
+    fixed_corners.cache_clear()
+
+
 __all__ = [
     "AxisCylinder",
     "AxisPlane",
@@ -38,6 +49,7 @@ __all__ = [
     "adjacent",
     "cell_volume",
     "check_part",
+    "clear_caches",
     "coincide",
     "components",
     "contact_area",

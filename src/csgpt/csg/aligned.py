@@ -11,7 +11,7 @@ from csgpt.csg.polytope import Tilt, corners, polytope_box
 from csgpt.csg.surfaces import AxisCylinder, AxisPlane, Plane, other_axes
 from csgpt.errors import GeometryError, UnsupportedSurfaceError
 
-__all__ = ["AlignedCell", "Box", "Circle", "Tilt", "align", "axis_box", "plane_bounds", "tilt_of"]
+__all__ = ["AlignedCell", "Box", "Circle", "Tilt", "align", "axis_box", "plane_bounds", "pruned", "tilt_of"]
 
 _AXIS_LIKE = 1e-12
 """A unit normal whose other components are all below this is taken for the axis itself."""
@@ -178,4 +178,20 @@ def align(cell: Cell) -> AlignedCell:
         if not isinstance(h.surface, (AxisPlane, AxisCylinder, Plane)):
             raise UnsupportedSurfaceError(h.surface)
     planes, tilted = _split(cell)
-    return AlignedCell(planes, _circles(cell, -1), _circles(cell, 1), tilted)
+    return pruned(AlignedCell(planes, _circles(cell, -1), _circles(cell, 1), tilted))
+
+
+def pruned(cell: AlignedCell) -> AlignedCell:
+    """The cell without the tilted half-spaces that hold on all of its axis planes' and inside cylinders' box.
+
+    Such a half-space (a chamfer far from a hole's box) holds on all of the cell: leaving it out
+    changes nothing but the work.
+    """
+    if not cell.tilted:
+        return cell
+    box = AlignedCell(cell.planes, cell.inside, ()).box
+    if not all(math.isfinite(x) for iv in box for x in iv):
+        return cell
+    corners = [(x, y, z) for x in box[0] for y in box[1] for z in box[2]]
+    cutting = tuple(t for t in cell.tilted if max(t.evaluate(p) for p in corners) > 1e-12 * (1.0 + abs(t.d)))
+    return cell if len(cutting) == len(cell.tilted) else AlignedCell(cell.planes, cell.inside, cell.outside, cutting)

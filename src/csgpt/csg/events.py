@@ -24,7 +24,7 @@ from csgpt.csg import tolerances
 from csgpt.csg.aligned import AlignedCell, Circle
 from csgpt.csg.surfaces import other_axes
 
-__all__ = ["tilted_events"]
+__all__ = ["fixed_corners", "tilted_events"]
 
 Vector = tuple[float, float, float]
 _PARALLEL = 1e-12
@@ -135,3 +135,38 @@ def tilted_events(cell: AlignedCell, axis: int) -> tuple[float, ...]:
                 values += [x[axis] for x in _line_meets_cylinder(*line, c)]
     lo, hi = cell.box[axis]
     return tuple(sorted({x for x in values if math.isfinite(x) and lo - 1.0 <= x <= hi + 1.0}))
+
+
+@lru_cache(maxsize=4096)
+def fixed_corners(cell: AlignedCell, axis: int) -> tuple[tuple[float, float], ...]:
+    """Corners, in the cross-sections across ``axis``, of the lines of the tilted planes parallel to it.
+
+    Those lines stay put from slice to slice; a band of a cylinder across the axis changes the
+    cross-section's shape where its edge passes one of these corners: where two of the lines (or a
+    line and an axis plane) meet, or a line meets a circle of a cylinder along the axis.
+    """
+    u, v = other_axes(axis)
+    lines = [(t.n[u], t.n[v], t.d) for t in cell.tilted if t.n[axis] == 0.0]
+    if not lines:
+        return ()
+    edges = list(lines)
+    edges += [(1.0, 0.0, x) for x in cell.planes[u] if math.isfinite(x)]
+    edges += [(0.0, 1.0, x) for x in cell.planes[v] if math.isfinite(x)]
+    found: list[tuple[float, float]] = []
+    for i, (a1, b1, c1) in enumerate(lines):
+        for a2, b2, c2 in edges[i + 1 :]:
+            det = a1 * b2 - a2 * b1
+            if abs(det) > _PARALLEL:
+                found.append(((c1 * b2 - c2 * b1) / det, (a1 * c2 - a2 * c1) / det))
+        for c in cell.cylinders:
+            if c.axis != axis:
+                continue
+            # The line a u + b v = c nearest the centre, then along it.
+            norm2 = a1 * a1 + b1 * b1
+            off = (c1 - a1 * c.cu - b1 * c.cv) / norm2
+            foot = (c.cu + off * a1, c.cv + off * b1)
+            h2 = c.r * c.r - off * off * norm2
+            if h2 >= 0.0:
+                h = math.sqrt(h2 / norm2)
+                found += [(foot[0] - h * b1, foot[1] + h * a1), (foot[0] + h * b1, foot[1] - h * a1)]
+    return tuple(found)

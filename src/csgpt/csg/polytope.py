@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 
 from csgpt.csg import tolerances
 
-__all__ = ["FAR", "Tilt", "corners", "polytope_box"]
+__all__ = ["FAR", "Tilt", "clear_corners", "corners", "polytope_box"]
 
 FAR = 1e9
 """Half the side of the box that closes an unbounded polytope (mm): beyond any part's size."""
@@ -41,25 +41,44 @@ class Tilt:
         return self.n[0] * point[0] + self.n[1] * point[1] + self.n[2] * point[2] - self.d
 
 
+@lru_cache(maxsize=64)
+def _triples(n: int) -> NDArray[np.int64]:
+    return np.array(list(combinations(range(n), 3)), dtype=np.int64).reshape(-1, 3)
+
+
+def _cross(p: NDArray[np.float64], q: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Row-wise cross products (numpy's own ``cross`` costs more than the arithmetic at this size)."""
+    out = np.empty_like(p)
+    out[:, 0] = p[:, 1] * q[:, 2] - p[:, 2] * q[:, 1]
+    out[:, 1] = p[:, 2] * q[:, 0] - p[:, 0] * q[:, 2]
+    out[:, 2] = p[:, 0] * q[:, 1] - p[:, 1] * q[:, 0]
+    return out
+
+
 @lru_cache(maxsize=4096)
 def _corners(rows: HalfSpaces) -> NDArray[np.float64]:
     a = np.array([r[:3] for r in rows], dtype=float).reshape(-1, 3)
     b = np.array([r[3] for r in rows], dtype=float)
-    triples = np.array(list(combinations(range(len(rows)), 3)), dtype=np.int64).reshape(-1, 3)
+    triples = _triples(len(rows))
     if not len(triples):
         return np.zeros((0, 3))
-    m = a[triples]
-    det = np.linalg.det(m)
+    # Cramer's rule for every triple at once: x = (d1 (n2 x n3) + d2 (n3 x n1) + d3 (n1 x n2)) / det.
+    n1, n2, n3 = a[triples[:, 0]], a[triples[:, 1]], a[triples[:, 2]]
+    c23, c31, c12 = _cross(n2, n3), _cross(n3, n1), _cross(n1, n2)
+    det = np.einsum("ij,ij->i", n1, c23)
     keep = np.abs(det) > 1e-10
-    m, rhs = m[keep], b[triples[keep]]
-    if not len(m):
-        return np.zeros((0, 3))
-    points = np.linalg.solve(m, rhs[..., None])[..., 0]
+    d = b[triples[keep]]
+    points = (d[:, :1] * c23[keep] + d[:, 1:2] * c31[keep] + d[:, 2:] * c12[keep]) / det[keep, None]
     slack = points @ a.T - b
     scale = tolerances.LENGTH + 1e-12 * np.abs(points).max(axis=1, keepdims=True)
-    inside = np.all(slack <= scale, axis=1)
-    found: NDArray[np.float64] = points[inside]
+    found: NDArray[np.float64] = points[np.all(slack <= scale, axis=1)]
     return found
+
+
+def clear_corners() -> None:
+    """Forget the corners and boxes kept for the polytopes seen so far."""
+    _corners.cache_clear()
+    polytope_box.cache_clear()
 
 
 def _closed(rows: HalfSpaces) -> HalfSpaces:
@@ -72,6 +91,7 @@ def corners(rows: HalfSpaces) -> NDArray[np.float64]:
     return _corners(_closed(rows))
 
 
+@lru_cache(maxsize=4096)
 def polytope_box(rows: HalfSpaces) -> Box:
     """The polytope's bounding box; infinite bounds where it runs out to the far box, ``lo > hi`` when empty."""
     points = corners(rows)

@@ -15,10 +15,10 @@ from collections import Counter
 from itertools import combinations
 
 from csgpt.csg import tolerances
-from csgpt.csg.aligned import AlignedCell, align
+from csgpt.csg.aligned import AlignedCell, align, pruned
 from csgpt.csg.area import Disc, Interval, region_area
 from csgpt.csg.cells import Cell
-from csgpt.csg.events import tilted_events
+from csgpt.csg.events import fixed_corners, tilted_events
 from csgpt.csg.polygon import Line, polygon_region_area
 from csgpt.csg.quadrature import integrate
 from csgpt.csg.surfaces import other_axes
@@ -123,6 +123,7 @@ def _breakpoints(cell: AlignedCell, axis: int) -> list[float]:
                 critical += [centre - d.r, centre + d.r]
             elif d.axis != c.axis:
                 critical.append(d.centre_on(band_axis))
+        critical += [corner[0 if band_axis == u_axis else 1] for corner in fixed_corners(cell, axis)]
         for x in critical:
             h2 = c.r * c.r - (x - cb) ** 2
             if h2 >= 0.0:
@@ -130,26 +131,64 @@ def _breakpoints(cell: AlignedCell, axis: int) -> list[float]:
     return points + list(tilted_events(cell, axis))
 
 
-def _prism_axis(cell: AlignedCell, counts: Counter[int]) -> int | None:
-    """An axis along which every cross-section is the same: all cylinders and tilted planes parallel to it."""
-    for axis in [counts.most_common(1)[0][0]] if counts else [2, 0, 1]:
-        if len(counts) <= 1 and all(t.n[axis] == 0.0 for t in cell.tilted):
-            return axis
-    return None
+def _is_prism(cell: AlignedCell, axis: int, holes_across: bool = False) -> bool:
+    """Whether every cross-section across ``axis`` is the same: every cylinder and tilted plane parallel
+    to it (with ``holes_across``, outside cylinders across it are let be: inclusion-exclusion takes them)."""
+    cylinders = cell.inside if holes_across else cell.cylinders
+    return all(c.axis == axis for c in cylinders) and all(t.n[axis] == 0.0 for t in cell.tilted)
+
+
+def _slicing_axis(cell: AlignedCell) -> tuple[int, bool]:
+    """The axis to slice along, and whether the cell is a prism along it.
+
+    A prism first; then an axis along which the cell is a prism but for holes across it (few
+    enough for inclusion-exclusion); then the axis with the fewest features that move from slice
+    to slice: bands of cylinders across it, and lines of tilted planes that lean along it (which
+    cost more: the corners they make move too).
+    """
+    counts = Counter(c.axis for c in cell.cylinders)
+    order = [axis for axis, _ in counts.most_common()] + [a for a in (2, 0, 1) if a not in counts]
+    for axis in order:
+        if _is_prism(cell, axis):
+            return axis, True
+    for axis in order:
+        across = sum(c.axis != axis for c in cell.outside)
+        if across <= MAX_INCLUSION_EXCLUSION and _is_prism(cell, axis, holes_across=True):
+            return axis, False
+
+    def moving(axis: int) -> float:
+        bands = sum(c.axis != axis for c in cell.cylinders)
+        return bands + 1.5 * sum(t.n[axis] != 0.0 for t in cell.tilted)
+
+    return min(order, key=moving), False
+
+
+def _is_flat(cell: AlignedCell) -> bool:
+    """Whether two of the cell's half-spaces leave it no thickness: both sides of one tilted plane
+    (or of two parallel ones closer than the length tolerance), or inside and outside one cylinder.
+
+    Two cells that face each other over a surface meet in such a cell, so this settles most
+    overlaps of a part's cells without a slice.
+    """
+    for i, a in enumerate(cell.tilted):
+        for b in cell.tilted[i + 1 :]:
+            if all(abs(x + y) <= 1e-12 for x, y in zip(a.n, b.n)) and a.d + b.d <= tolerances.LENGTH:
+                return True
+    return any(c in cell.outside for c in cell.inside)
 
 
 def _volume(cell: AlignedCell) -> float:
+    cell = pruned(cell)
+    if _is_flat(cell):
+        return 0.0
     if any(hi - lo <= tolerances.LENGTH for lo, hi in cell.box):
         return 0.0
     if not _is_bounded(cell):
         return math.inf
-    counts = Counter(c.axis for c in cell.cylinders)
-    prism = _prism_axis(cell, counts)
-    if prism is not None:  # every cross-section is the same
-        lo, hi = _range(cell, prism)
-        return slice_area(cell, prism, 0.5 * (lo + hi)) * (hi - lo)
-    axis = counts.most_common(1)[0][0] if counts else _flattest_axis(cell)
+    axis, prism = _slicing_axis(cell)
     lo, hi = _range(cell, axis)
+    if prism:  # every cross-section is the same
+        return slice_area(cell, axis, 0.5 * (lo + hi)) * (hi - lo)
     across = tuple(c for c in cell.outside if c.axis != axis)
     if across and len(across) <= MAX_INCLUSION_EXCLUSION:
         # Holes across the main axis, by inclusion-exclusion: the cell without them is often a
@@ -164,11 +203,6 @@ def _volume(cell: AlignedCell) -> float:
                     )
             return max(total, 0.0)
     return integrate(lambda t: slice_area(cell, axis, t), lo, hi, _breakpoints(cell, axis))
-
-
-def _flattest_axis(cell: AlignedCell) -> int:
-    """For a cell of planes only: the axis that the fewest tilted planes lean along (fewest breakpoints)."""
-    return min(range(3), key=lambda axis: (sum(t.n[axis] != 0.0 for t in cell.tilted), -axis))
 
 
 def cell_volume(cell: Cell) -> float:
