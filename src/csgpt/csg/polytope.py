@@ -4,6 +4,8 @@ A cell's planes, tilted ones included, bound a convex polytope; with the slabs t
 cylinders keep it in, that polytope holds the cell. Its corners are the points where three of
 the planes meet and every half-space holds; the polytope is first closed by a far box, so that
 an unbounded one has corners too, and a coordinate on that box means "unbounded this way".
+A bounded polytope's volume is exact from its corners: by the divergence theorem, the sum over
+its faces of ``area * height / 3``, the height taken from a point inside.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from numpy.typing import NDArray
 
 from csgpt.csg import tolerances
 
-__all__ = ["FAR", "Tilt", "clear_corners", "corners", "polytope_box"]
+__all__ = ["FAR", "Tilt", "clear_corners", "corners", "polytope_box", "polytope_volume"]
 
 FAR = 1e9
 """Half the side of the box that closes an unbounded polytope (mm): beyond any part's size."""
@@ -107,3 +109,35 @@ def polytope_box(rows: HalfSpaces) -> Box:
         (bound(lo[1], -1.0), bound(hi[1], 1.0)),
         (bound(lo[2], -1.0), bound(hi[2], 1.0)),
     )
+
+
+def polytope_volume(rows: HalfSpaces) -> float:
+    """The volume of the polytope ``n . x <= d`` (mm^3): ``inf`` when it is unbounded, 0 when empty or flat."""
+    found = corners(rows)
+    if not len(found):
+        return 0.0
+    if float(np.abs(found).max()) >= 0.5 * FAR:
+        return math.inf
+    points = list(dict.fromkeys(tuple(round(x, 9) for x in p) for p in found.tolist()))
+    if len(points) < 4:
+        return 0.0
+    centre = [sum(p[i] for p in points) / len(points) for i in range(3)]
+    total = 0.0
+    for nx, ny, nz, d in rows:
+        height = d - (nx * centre[0] + ny * centre[1] + nz * centre[2])
+        on = [p for p in points if abs(nx * p[0] + ny * p[1] + nz * p[2] - d) <= 10.0 * tolerances.LENGTH]
+        if len(on) < 3 or height <= 0.0:
+            continue
+        # The face's corners in angular order about their mean (in a frame of the face), then its area.
+        mean = [sum(p[i] for p in on) / len(on) for i in range(3)]
+        rel = [(p[0] - mean[0], p[1] - mean[1], p[2] - mean[2]) for p in on]
+        e1 = max(rel, key=lambda r: r[0] * r[0] + r[1] * r[1] + r[2] * r[2])
+        e2 = (ny * e1[2] - nz * e1[1], nz * e1[0] - nx * e1[2], nx * e1[1] - ny * e1[0])
+        flat = sorted(
+            ((r[0] * e1[0] + r[1] * e1[1] + r[2] * e1[2], r[0] * e2[0] + r[1] * e2[1] + r[2] * e2[2]) for r in rel),
+            key=lambda q: math.atan2(q[1], q[0]),
+        )
+        twice = sum(p[0] * q[1] - q[0] * p[1] for p, q in zip(flat, [*flat[1:], flat[0]]))
+        scale = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]  # e1 and e2 both have length |e1|
+        total += abs(0.5 * twice / scale) * height / 3.0
+    return total

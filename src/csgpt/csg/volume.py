@@ -20,6 +20,7 @@ from csgpt.csg.area import Disc, Interval, region_area
 from csgpt.csg.cells import Cell
 from csgpt.csg.events import fixed_corners, tilted_events
 from csgpt.csg.polygon import Line, polygon_region_area
+from csgpt.csg.polytope import polytope_volume
 from csgpt.csg.quadrature import integrate
 from csgpt.csg.surfaces import other_axes
 
@@ -142,9 +143,10 @@ def _slicing_axis(cell: AlignedCell) -> tuple[int, bool]:
     """The axis to slice along, and whether the cell is a prism along it.
 
     A prism first; then an axis along which the cell is a prism but for holes across it (few
-    enough for inclusion-exclusion); then the axis with the fewest features that move from slice
-    to slice: bands of cylinders across it, and lines of tilted planes that lean along it (which
-    cost more: the corners they make move too).
+    enough for inclusion-exclusion); then, for a cell inside cylinders of two axes, the third;
+    then the axis with the fewest features that move from slice to slice: bands of cylinders
+    across it, and lines of tilted planes that lean along it (which cost more: the corners they
+    make move too).
     """
     counts = Counter(c.axis for c in cell.cylinders)
     order = [axis for axis, _ in counts.most_common()] + [a for a in (2, 0, 1) if a not in counts]
@@ -155,6 +157,13 @@ def _slicing_axis(cell: AlignedCell) -> tuple[int, bool]:
         across = sum(c.axis != axis for c in cell.outside)
         if across <= MAX_INCLUSION_EXCLUSION and _is_prism(cell, axis, holes_across=True):
             return axis, False
+
+    if not cell.outside and len(counts) > 1:
+        # Inside cylinders of several axes (where two holes cross): across the third axis each
+        # cross-section is a rectangle whose sides move, with no arc to integrate around.
+        for axis in (a for a in (2, 0, 1) if a not in counts):
+            if all(t.n[axis] == 0.0 for t in cell.tilted):
+                return axis, False
 
     def moving(axis: int) -> float:
         bands = sum(c.axis != axis for c in cell.cylinders)
@@ -189,11 +198,15 @@ def _volume(cell: AlignedCell) -> float:
     lo, hi = _range(cell, axis)
     if prism:  # every cross-section is the same
         return slice_area(cell, axis, 0.5 * (lo + hi)) * (hi - lo)
+    if not cell.cylinders:  # a polytope with tilted faces: exact from its corners
+        return polytope_volume(cell.rows)
     across = tuple(c for c in cell.outside if c.axis != axis)
+    if not across and not cell.inside and cell.tilted and len(cell.outside) <= MAX_INCLUSION_EXCLUSION:
+        across = cell.outside  # a polytope with holes: the holes by inclusion-exclusion, the rest exact
     if across and len(across) <= MAX_INCLUSION_EXCLUSION:
         # Holes across the main axis, by inclusion-exclusion: the cell without them is often a
         # prism, and each hole's share is cut to the hole's small box.
-        base = AlignedCell(cell.planes, cell.inside, tuple(c for c in cell.outside if c.axis == axis), cell.tilted)
+        base = AlignedCell(cell.planes, cell.inside, tuple(c for c in cell.outside if c not in across), cell.tilted)
         if _is_bounded(base):
             total = 0.0
             for k in range(len(across) + 1):
