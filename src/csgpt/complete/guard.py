@@ -143,7 +143,7 @@ def _cuts(written: tuple[Halfspace, ...], new: Halfspace) -> bool:
     if not written:
         return True
     before, after = Cell(written), Cell((*written, new))
-    if not after.is_axis_aligned:
+    if not after.core_supported:
         return True
     box = axis_box(after)
     if any(hi - lo <= 0 for lo, hi in box):
