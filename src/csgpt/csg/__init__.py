@@ -21,10 +21,13 @@ from csgpt.csg.volume import cell_volume, is_bounded, is_empty, overlap_volume
 
 
 def clear_caches() -> None:
-    """Forget the corners and breakpoints kept for the cells seen so far (to time the checks cold)."""
+    """Forget what the core keeps of the cells seen so far (readings, corners, breakpoints): to time it cold."""
+    from csgpt.csg.aligned import align, tilt_of
     from csgpt.csg.events import fixed_corners, tilted_events
     from csgpt.csg.polytope import clear_corners
 
+    align.cache_clear()
+    tilt_of.cache_clear()
     clear_corners()
     tilted_events.cache_clear()
     fixed_corners.cache_clear()

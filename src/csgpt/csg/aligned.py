@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.polytope import Tilt, corners, polytope_box
@@ -104,6 +105,7 @@ class AlignedCell:
         return [(p[0], p[1], p[2]) for p in corners(self.rows).tolist() if max(abs(x) for x in p) < 1e8]
 
 
+@lru_cache(maxsize=8192)
 def tilt_of(h: Halfspace) -> Tilt:
     """The half-space of a general plane as ``n . x <= d`` with ``n`` a unit vector.
 
@@ -167,8 +169,9 @@ def axis_box(cell: Cell) -> Box:
     return AlignedCell(planes, _circles(cell, -1), (), tilted).box
 
 
+@lru_cache(maxsize=8192)
 def align(cell: Cell) -> AlignedCell:
-    """Read a cell of planes (tilted ones too) and axis-parallel cylinders.
+    """Read a cell of planes (tilted ones too) and axis-parallel cylinders (kept for cells seen again).
 
     Raises:
         UnsupportedSurfaceError: a surface is a general cylinder.

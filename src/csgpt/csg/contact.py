@@ -50,6 +50,10 @@ def _same_tilt(a: Tilt, b: Tilt) -> bool:
 
 def _same_set(a: Surface, b: Surface) -> bool:
     """Whether two surfaces are the same point set (a general plane written either way round)."""
+    if type(a) is not type(b):
+        return False
+    if a == b:
+        return True
     if isinstance(a, Plane) and isinstance(b, Plane):
         ta = tilt_of(Halfspace(a, -1))
         return _same_tilt(ta, tilt_of(Halfspace(b, -1))) or _same_tilt(ta, tilt_of(Halfspace(b, 1)))
@@ -58,6 +62,10 @@ def _same_set(a: Surface, b: Surface) -> bool:
 
 def _facing(a: Halfspace, b: Halfspace) -> bool:
     """Whether two half-spaces lie on opposite sides of one surface."""
+    if type(a.surface) is not type(b.surface):
+        return False
+    if a.surface == b.surface:
+        return a.sense != b.sense
     if isinstance(a.surface, Plane) and isinstance(b.surface, Plane):
         return _same_tilt(tilt_of(a), tilt_of(-b))
     return a.sense != b.sense and coincide(a.surface, b.surface)
