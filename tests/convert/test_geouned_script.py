@@ -38,6 +38,12 @@ def test_reads_solids_as_unions_of_cells():
     assert first.halfspaces[0] == Halfspace(XPlane(-0.5000000000000001), 1)
 
 
+def test_a_cell_named_with_an_unescaped_quote_is_read():
+    # GEOUNED writes the CAD label as it is: ABC part 00004362's solid is "Set Screw Hub 1/4"".
+    text = GEOUNED_TEXT.replace('name="/clip1"', 'name="/Set Screw Hub 1/4"1"')
+    assert read_geouned_script(text).solids == read_geouned_script(GEOUNED_TEXT).solids
+
+
 def test_unknown_surface_kinds_are_reported_by_name():
     text = "import openmc\nS1 = openmc.Sphere(x0=0.0, y0=0.0, z0=0.0, r=1.0)\nC1 = openmc.Cell(region=(-S1))\n"
     assert read_geouned_script(text).unknown == ("Sphere",)

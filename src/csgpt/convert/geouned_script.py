@@ -9,6 +9,7 @@ numeric keywords is read, and kinds the core does not model are kept by name for
 from __future__ import annotations
 
 import ast
+import re
 from dataclasses import dataclass
 
 from csgpt.csg.cells import Cell, Halfspace
@@ -16,6 +17,10 @@ from csgpt.csg.surfaces import SURFACE_TYPES, Surface
 from csgpt.errors import CsgptError
 
 __all__ = ["GeounedScript", "UnknownSurface", "read_geouned_script"]
+
+_CELL_NAME = re.compile(r'^(C\d+ = openmc\.Cell\()name=".*?", (region=)', re.MULTILINE)
+"""A cell's name as GEOUNED writes it: the CAD solid's label in quotes it does not escape (a
+label ``Hub 1/4"`` written as ``name="/Hub 1/4""``). Names carry nothing the conversion uses."""
 
 
 @dataclass(frozen=True)
@@ -69,6 +74,7 @@ def read_geouned_script(text: str, source: str = "<geouned>") -> GeounedScript:
     Raises:
         CsgptError: the text has a construct GEOUNED does not write (the message names the line).
     """
+    text = _CELL_NAME.sub(r"\1\2", text)
     try:
         module = ast.parse(text, filename=source)
     except (SyntaxError, ValueError) as e:
