@@ -108,6 +108,11 @@ def test_contact_area_is_symmetric(a: Cell, b: Cell) -> None:
 @settings(max_examples=100, deadline=None)
 @given(grid_cells(open_sides=False), st.integers(0, 2**32 - 1))
 def test_volume_agrees_with_monte_carlo(a: Cell, seed: int) -> None:
+    _assert_volume_is_sampled(a, seed)
+
+
+def _assert_volume_is_sampled(a: Cell, seed: int) -> None:
+    """The volume lies within five standard errors of a sampled estimate over the cell's box."""
     assert is_bounded(a)
     box = np.array(align(a).box)
     assume(np.all(box[:, 1] > box[:, 0]))
@@ -176,15 +181,7 @@ def tilted_cells(draw: st.DrawFn, open_sides: bool = True) -> Cell:
 @settings(max_examples=150, deadline=None)
 @given(tilted_cells(open_sides=False), st.integers(0, 2**32 - 1))
 def test_tilted_volume_agrees_with_monte_carlo(a: Cell, seed: int) -> None:
-    assert is_bounded(a)
-    box = np.array(align(a).box)
-    assume(np.all(box[:, 1] > box[:, 0]))
-    samples = 20_000
-    points = np.random.default_rng(seed).uniform(box[:, 0], box[:, 1], size=(samples, 3))
-    share = float(np.mean(a.contains(points)))
-    box_volume = float(np.prod(box[:, 1] - box[:, 0]))
-    sigma = box_volume * math.sqrt(max(share * (1.0 - share), 1.0 / samples) / samples)
-    assert abs(share * box_volume - cell_volume(a)) <= 5.0 * sigma
+    _assert_volume_is_sampled(a, seed)
 
 
 @settings(max_examples=150, deadline=None)

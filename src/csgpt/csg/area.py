@@ -27,6 +27,7 @@ __all__ = [
     "interval_complement",
     "interval_intersection",
     "interval_length",
+    "rectangles",
     "region_area",
     "same_circle",
     "sin_at_least",
@@ -222,21 +223,38 @@ def region_area(
     Returns:
         The area, or ``math.inf`` when the region is unbounded with positive area.
     """
+    pieces = rectangles(u, v, discs, holes, u_bands, v_bands)
+    if pieces is None:
+        return 0.0
+    rects, discs, holes = pieces
+    if not all(math.isfinite(x) for a, b in rects for x in (*a, *b)):
+        return math.inf
+    return sum(_rectangle_area(a, b, discs, holes) for a, b in rects)
+
+
+def rectangles(
+    u: Interval,
+    v: Interval,
+    discs: Iterable[Disc],
+    holes: Iterable[Disc],
+    u_bands: Iterable[Interval],
+    v_bands: Iterable[Interval],
+) -> tuple[list[tuple[Interval, Interval]], list[Disc], list[Disc]] | None:
+    """The region's rectangles once the discs' extents and the bands are taken out, with its distinct
+    discs and holes; None when nothing is left (a disc that is also a hole leaves nothing)."""
     discs = unique_circles(discs)
     holes = unique_circles(holes)
     if any(same_circle(d, h) for d in discs for h in holes):
-        return 0.0
+        return None
     u0, u1 = u
     v0, v1 = v
     for cu, cv, r in discs:
         u0, u1 = max(u0, cu - r), min(u1, cu + r)
         v0, v1 = max(v0, cv - r), min(v1, cv + r)
     if u0 >= u1 or v0 >= v1:
-        return 0.0
+        return None
     us = interval_complement(sorted(u_bands), u0, u1)
     vs = interval_complement(sorted(v_bands), v0, v1)
     if not us or not vs:
-        return 0.0
-    if not all(math.isfinite(x) for x in (u0, u1, v0, v1)):
-        return math.inf
-    return sum(_rectangle_area(a, b, discs, holes) for a in us for b in vs)
+        return None
+    return [(a, b) for a in us for b in vs], discs, holes

@@ -24,9 +24,8 @@ from csgpt.csg.area import (
     interval_complement,
     interval_intersection,
     interval_length,
+    rectangles,
     region_area,
-    same_circle,
-    unique_circles,
 )
 
 __all__ = ["Line", "Point", "clip", "polygon_region_area"]
@@ -166,46 +165,36 @@ def polygon_region_area(
         return 0.0  # 0 <= c < 0
     if not lines:
         return region_area(u, v, discs, holes, u_bands, v_bands)
-    discs = unique_circles(discs)
-    holes = unique_circles(holes)
-    if any(same_circle(d, h) for d in discs for h in holes):
+    pieces = rectangles(u, v, discs, holes, u_bands, v_bands)
+    if pieces is None:
         return 0.0
-    u0, u1 = u
-    v0, v1 = v
-    for cu, cv, r in discs:
-        u0, u1 = max(u0, cu - r), min(u1, cu + r)
-        v0, v1 = max(v0, cv - r), min(v1, cv + r)
-    if u0 >= u1 or v0 >= v1:
-        return 0.0
-    us = interval_complement(sorted(u_bands), u0, u1)
-    vs = interval_complement(sorted(v_bands), v0, v1)
+    rects, discs, holes = pieces
     total = 0.0
-    for a in us:
-        for b in vs:
-            finite = all(math.isfinite(x) for x in (*a, *b))
-            box_u, box_v = (a, b) if finite else _feature_box(a, b, lines, discs + holes)
-            lo_u, hi_u = max(a[0], box_u[0]), min(a[1], box_u[1])
-            lo_v, hi_v = max(b[0], box_v[0]), min(b[1], box_v[1])
-            if lo_u >= hi_u or lo_v >= hi_v:
-                continue
-            polygon: list[Point] = [(lo_u, lo_v), (hi_u, lo_v), (hi_u, hi_v), (lo_u, hi_v)]
-            for line in lines:
-                polygon = clip(polygon, line)
-                if len(polygon) < 3:
-                    break
+    for a, b in rects:
+        finite = all(math.isfinite(x) for x in (*a, *b))
+        box_u, box_v = (a, b) if finite else _feature_box(a, b, lines, discs + holes)
+        lo_u, hi_u = max(a[0], box_u[0]), min(a[1], box_u[1])
+        lo_v, hi_v = max(b[0], box_v[0]), min(b[1], box_v[1])
+        if lo_u >= hi_u or lo_v >= hi_v:
+            continue
+        polygon: list[Point] = [(lo_u, lo_v), (hi_u, lo_v), (hi_u, hi_v), (lo_u, hi_v)]
+        for line in lines:
+            polygon = clip(polygon, line)
             if len(polygon) < 3:
-                continue
-            area = _polygon_area(polygon, discs, holes)
-            if area <= tolerances.AREA:
-                continue
-            escapes = not finite and any(
-                (x[0] <= box_u[0] and a[0] < box_u[0])
-                or (x[0] >= box_u[1] and a[1] > box_u[1])
-                or (x[1] <= box_v[0] and b[0] < box_v[0])
-                or (x[1] >= box_v[1] and b[1] > box_v[1])
-                for x in polygon
-            )
-            if escapes:
-                return math.inf
-            total += area
+                break
+        if len(polygon) < 3:
+            continue
+        area = _polygon_area(polygon, discs, holes)
+        if area <= tolerances.AREA:
+            continue
+        escapes = not finite and any(
+            (x[0] <= box_u[0] and a[0] < box_u[0])
+            or (x[0] >= box_u[1] and a[1] > box_u[1])
+            or (x[1] <= box_v[0] and b[0] < box_v[0])
+            or (x[1] >= box_v[1] and b[1] > box_v[1])
+            for x in polygon
+        )
+        if escapes:
+            return math.inf
+        total += area
     return total
