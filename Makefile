@@ -9,7 +9,7 @@ STAMP := $(VENV)/.installed
 FREECAD_LIB := /usr/lib/freecad-python3/lib
 CONVERT_STAMP := $(VENV)/.freecad-linked
 
-.PHONY: demo test lint typecheck openmc-env convert-env bench clean web browser
+.PHONY: demo test lint typecheck openmc-env convert-env bench clean web browser kicad real-parts
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c "import ensurepip, venv" 2>/dev/null || (apt-get update -q && apt-get install -y -q python3-venv)
@@ -26,6 +26,21 @@ $(CONVERT_STAMP): $(STAMP)
 	$(BIN)/python -c "import FreeCAD, geouned" && touch $@
 
 convert-env: $(CONVERT_STAMP)
+
+# KiCad's 3D models (Debian's kicad-packages3d, 6.0.10: CC-BY-SA 4.0 with the KiCad library exception), a
+# real-part source for `csgpt convert`; not needed by `make test`. The .deb is 379 MB; its VRML copies of the
+# models (about 5 GB unpacked) are left out, only the STEP files are installed, under $(KICAD_MODELS).
+KICAD_MODELS := /usr/share/kicad/3dmodels
+KICAD_STAMP := build/.kicad-installed
+
+$(KICAD_STAMP):
+	@ls $(KICAD_MODELS)/*/*.step >/dev/null 2>&1 || (apt-get update -q && DEBIAN_FRONTEND=noninteractive \
+		apt-get install -y -q --no-install-recommends -o DPkg::Options::=--path-exclude='$(KICAD_MODELS)/*.wrl' \
+		-o DPkg::Options::=--path-exclude='$(KICAD_MODELS)/*/*.wrl' kicad-packages3d)
+	@mkdir -p $(@D) && echo "$$(find $(KICAD_MODELS) -iname '*.step' -o -iname '*.stp' | wc -l) STEP files in $(KICAD_MODELS)"
+	touch $@
+
+kicad: $(KICAD_STAMP)
 
 openmc-env:
 	bash scripts/make-openmc-env.sh

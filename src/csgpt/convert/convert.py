@@ -2,19 +2,22 @@
 
 The steps, each of which either passes or rejects the file with its reason:
 
-1. read the STEP with the CAD kernel (unreadable file; a part whose size or place the script
-   format cannot hold, as a wrong length unit makes it, is out of range; faces the surface
-   filter does not keep are an unsupported surface, named by kind: the paper's ``aligned``
-   keeps axis-aligned planes and axis-parallel cylinders, ``planes`` tilted planes as well);
-2. decompose it with GEOUNED (GEOUNED error) and read GEOUNED's script without running it;
-3. turn the cells into mm with axis-aligned surfaces where GEOUNED's auxiliary planes allow;
-4. drop cells of no volume (GEOUNED leaves slivers; an unbounded cell is a bad cell), then
+1. screen the STEP file's text (:mod:`csgpt.convert.step_text`): faces that the surface filter
+   does not keep and that the text proves are an unsupported surface, named by kind, in
+   milliseconds (the paper's ``aligned`` keeps axis-aligned planes and axis-parallel cylinders,
+   ``planes`` tilted planes as well);
+2. read the STEP with the CAD kernel (unreadable file; a part whose size or place the script
+   format cannot hold, as a wrong length unit makes it, is out of range; faces the filter does
+   not keep, where the text left them to the kernel, are an unsupported surface);
+3. decompose it with GEOUNED (GEOUNED error) and read GEOUNED's script without running it;
+4. turn the cells into mm with axis-aligned surfaces where GEOUNED's auxiliary planes allow;
+5. drop cells of no volume (GEOUNED leaves slivers; an unbounded cell is a bad cell), then
    count the cells (too few, too many);
-5. verify: every cell bounded and non-empty, no two cells overlapping, and the cells' total
+6. verify: every cell bounded and non-empty, no two cells overlapping, and the cells' total
    volume equal to the CAD solid's within the tolerance (volume mismatch, overlap, bad cell);
-6. where verification fails, repair what the CAD solid proves wrong in GEOUNED's cells
+7. where verification fails, repair what the CAD solid proves wrong in GEOUNED's cells
    (:mod:`csgpt.convert.geouned_repair`) and verify again; where that fails too, start again
-   at step 2 with GEOUNED's next fallback settings
+   at step 3 with GEOUNED's next fallback settings
    (:data:`csgpt.convert.geouned_run.FALLBACK_SETTINGS`). The manifest records which
    settings and repairs gave the accepted cells, and how the settings before them failed.
 
@@ -44,6 +47,7 @@ from csgpt.convert.geouned_run import (
 )
 from csgpt.convert.geouned_script import GeounedScript, read_geouned_script
 from csgpt.convert.step_file import SUPPORTED_FACES, StepSolid, read_step, union_volume, unsupported_faces
+from csgpt.convert.step_text import scan_step
 from csgpt.convert.verify import KernelCells, cell_volumes, check_cells, open_sides
 from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell, Halfspace
@@ -156,6 +160,7 @@ class ConversionRecord:
     faces: dict[str, int] = field(default_factory=dict)
     geouned_settings: str | None = None  # the GEOUNED settings whose cells were accepted
     repairs: list[str] = field(default_factory=list)  # what was repaired in GEOUNED's cells
+    screened: bool = False  # rejected from the STEP file's text, its faces counted there, before the kernel read it
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -236,6 +241,15 @@ def _verify(cells: Sequence[Cell], cad_volume: float, options: ConvertOptions, k
     if abs(total - cad_volume) > options.volume_tolerance * cad_volume:
         raise _Rejected("volume_mismatch", f"cells {total:.6g} mm^3 against CAD {cad_volume:.6g} mm^3")
     return total
+
+
+def _screen(source: str | Path, options: ConvertOptions, record: ConversionRecord) -> None:
+    """Refuse at once a file whose text proves faces that the surface filter does not keep: the
+    kernel's read of it would take a thousand times as long (see :mod:`csgpt.convert.step_text`)."""
+    text = scan_step(source)
+    if text is not None and (unsupported := text.unsupported(options.surfaces)):
+        record.faces, record.screened = dict(text.faces), True
+        raise _Rejected("unsupported_surface", ", ".join(unsupported))
 
 
 def _check_size(step: StepSolid) -> None:
@@ -394,6 +408,7 @@ def convert_one(
     start = time.perf_counter()
     record = ConversionRecord(str(source), part_id(source), "rejected")
     try:
+        _screen(source, options, record)
         try:
             step = read_step(source)
         except CsgptError as e:

@@ -112,7 +112,7 @@ axis-parallel cylinders); ``planes`` also keeps tilted planes (chamfers, wedges)
 
 
 def unsupported_faces(step: StepSolid, surfaces: str = "aligned") -> list[str]:
-    """Face kinds that the surface filter ``surfaces`` does not keep, most common first.
+    """Face kinds that the surface filter ``surfaces`` does not keep, most common first (ties by name).
 
     Raises:
         ValueError: ``surfaces`` is not a filter of :data:`SUPPORTED_FACES`.
@@ -120,7 +120,7 @@ def unsupported_faces(step: StepSolid, surfaces: str = "aligned") -> list[str]:
     if surfaces not in SUPPORTED_FACES:
         raise ValueError(f"surfaces must be one of {', '.join(SUPPORTED_FACES)}, not {surfaces!r}")
     kept = SUPPORTED_FACES[surfaces]
-    return [kind for kind, _ in step.faces.most_common() if kind not in kept]
+    return [kind for kind, _ in sorted(step.faces.items(), key=lambda kv: (-kv[1], kv[0])) if kind not in kept]
 
 
 def union_volume(step: StepSolid) -> float:
