@@ -10,6 +10,7 @@ from typing import Any
 from csgpt.cli.convert import add_convert_options, options_from
 from csgpt.dataset.build import DatasetOptions
 from csgpt.dataset.orderings import VARIANTS
+from csgpt.dataset.sources import KNOWN_SOURCES, parse_sources
 
 __all__ = ["add_parser"]
 
@@ -21,25 +22,70 @@ def _add_dataset_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=d.seed, help="seed of every random choice")
     p.add_argument("--test-percent", type=int, default=d.test_percent, help="share of parts in the test split")
     p.add_argument("--shard-rows", type=int, default=d.shard_rows, help="rows per Parquet shard")
+    p.add_argument(
+        "--subparts",
+        type=int,
+        default=d.subparts,
+        help="sub-parts (connected sets of cells) drawn from each part of more than --subpart-max-cells cells, "
+        "which then stands for the part (0: parts are used whole)",
+    )
+    p.add_argument("--subpart-min-cells", type=int, default=d.subpart_min_cells, help="fewest cells of a sub-part")
+    p.add_argument("--subpart-max-cells", type=int, default=d.subpart_max_cells, help="most cells of a sub-part")
 
 
 def _dataset_options(args: argparse.Namespace, workers: int) -> DatasetOptions:
-    return DatasetOptions(args.variant, args.max_orderings, args.seed, args.test_percent, args.shard_rows, workers)
+    return DatasetOptions(
+        args.variant,
+        args.max_orderings,
+        args.seed,
+        args.test_percent,
+        args.shard_rows,
+        workers,
+        args.subparts,
+        args.subpart_min_cells,
+        args.subpart_max_cells,
+    )
 
 
 def _print(summary: Any, output: str) -> None:
     rows = ", ".join(f"{k} {v}" for k, v in summary.rows.items())
     print(
-        f"{summary.parts} parts ({summary.duplicates} duplicates removed, {summary.disconnected} disconnected, "
-        f"{summary.skipped} bad parts skipped: dataset.json says why); "
+        f"{summary.parts} parts ({summary.subparts} of them sub-parts; {summary.duplicates} duplicates removed, "
+        f"{summary.disconnected} disconnected, {summary.skipped} bad parts skipped: dataset.json says why); "
         f"pairs: {rows}; cells per part: {summary.cell_counts}; written to {output} "
-        f"(dataset.json, parts_by_cells.png)"
+        f"(dataset.json, parts_by_cells.png, parts_by_cells_heldout.png)"
     )
+    if len(summary.sources) > 1 or summary.subparts:
+        for name, s in summary.sources.items():
+            print(
+                f"  {name} ({s['kind']}, weight {s['weight']:g}): {s['parts']} parts, {s['subparts']} sub-parts; "
+                f"pairs train {s['pairs']['train']} (written {s['train_rows']}), test {s['pairs']['test']}"
+            )
 
 
 def add_parser(sub: Any) -> None:
-    p = sub.add_parser("dataset", help="build training pairs (Parquet) from converted parts")
-    p.add_argument("parts", help="a folder written by `csgpt convert`")
+    p = sub.add_parser(
+        "dataset",
+        help="build training pairs (Parquet) from converted parts",
+        description="Sources are folders written by `csgpt convert`, each NAME=DIR (known names: "
+        f"{', '.join(KNOWN_SOURCES)}) or one plain DIR; duplicates are removed over all of them, the first in the "
+        "order given kept.",
+    )
+    p.add_argument("parts", nargs="+", metavar="[NAME=]DIR", help="folders written by `csgpt convert`")
+    p.add_argument(
+        "--weight",
+        action="append",
+        default=[],
+        metavar="NAME=W",
+        help="write each train pair of source NAME W times on average (default 1; test pairs are never weighted)",
+    )
+    p.add_argument(
+        "--licence",
+        action="append",
+        default=[],
+        metavar="NAME=TEXT",
+        help="the licence of source NAME (needed for a name that is not a known source)",
+    )
     p.add_argument("-o", "--output", required=True, help="folder for the Parquet shards and dataset.json")
     p.add_argument("--workers", type=int, default=2, help="processes for the per-part work")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -57,7 +103,8 @@ def add_parser(sub: Any) -> None:
 def run_dataset(args: argparse.Namespace) -> int:
     from csgpt.dataset.build import build_dataset
 
-    summary = build_dataset(args.parts, args.output, _dataset_options(args, args.workers), not args.no_progress)
+    sources = parse_sources(args.parts, args.weight, args.licence)
+    summary = build_dataset(sources, args.output, _dataset_options(args, args.workers), not args.no_progress)
     _print(summary, args.output)
     return 0
 

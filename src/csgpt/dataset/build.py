@@ -1,18 +1,26 @@
 """The dataset builder: verified parts in, Parquet shards of training pairs out.
 
-Steps: load the converted parts (their manifest and scripts); move each to the origin; drop
-duplicates (see :mod:`csgpt.dataset.canonical`), keeping the first by part id; split by a hash
-of the part id (stable when parts are added); for each part, build its adjacency graph, its
-orderings and cuts (see :mod:`csgpt.dataset.orderings`) and write each pair as scripts; then
-write the shards, a manifest and the statistics.
+Steps (:func:`build_dataset` reads them top to bottom):
+
+1. load each source's converted parts (its manifest and scripts) and move each part to the origin;
+2. with ``subparts`` on, replace each part of more than ``subpart_max_cells`` cells by connected sets
+   of its cells drawn with the seed (see :mod:`csgpt.dataset.subparts`), each moved to the origin;
+3. drop duplicates over every source (see :mod:`csgpt.dataset.canonical`), keeping the first in
+   source order, then by part id and sub-part;
+4. split by a hash of the source part's id (stable when parts are added; every sub-part of a part
+   goes where the part goes);
+5. for each part and sub-part, build its adjacency graph, its orderings and cuts (see
+   :mod:`csgpt.dataset.orderings`) and write each pair as scripts;
+6. write the shards, the train pairs of each source as often as its weight says (see
+   :mod:`csgpt.dataset.sources`), ``dataset.json`` and the figures.
 
 A bad part never stops the build: a part whose file is missing or that the script reader
 refuses, a manifest line that cannot be read, and a part whose cells are unbounded, empty or
 overlapping (or cannot be checked) are skipped, each with its reason in ``dataset.json``.
 
-Per-part results are kept in ``<out>/.work/``; a stopped build started again reuses them, and
-the shards are assembled from them in part order, so the same inputs and seed give the same
-bytes.
+Per-part results (a large part's contact graph and sub-parts, each unit's pairs) are kept in
+``<out>/.work/``; a stopped build started again reuses them, and the shards are assembled from
+them in unit order, so the same inputs and seed give the same bytes.
 """
 
 from __future__ import annotations
@@ -20,23 +28,35 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from collections.abc import Iterable
+from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
 from csgpt.csg.cells import Cell
 from csgpt.dataset.canonical import at_origin, signature
 from csgpt.dataset.orderings import VARIANTS, splits
+from csgpt.dataset.shards import COLUMNS, iter_rows, write_shards
+from csgpt.dataset.sources import Source, copies, parse_sources
+from csgpt.dataset.subparts import draw_subparts, induced_edges
 from csgpt.errors import CsgptError
 from csgpt.script import read_script_file, write_pair
 
-__all__ = ["DatasetOptions", "DatasetSummary", "Skipped", "build_dataset", "in_test_split", "load_parts"]
+__all__ = [
+    "COLUMNS",
+    "DatasetOptions",
+    "DatasetSummary",
+    "Skipped",
+    "build_dataset",
+    "in_test_split",
+    "iter_rows",
+    "load_parts",
+]
 
-COLUMNS = ("part_id", "input", "output", "reuse", "input_cells", "output_cells", "variant", "ordering", "cut", "text")
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -50,6 +70,10 @@ class DatasetOptions:
         test_percent: share of parts (by hash of the part id) in the test split.
         shard_rows: rows per Parquet shard.
         workers: processes for the per-part work.
+        subparts: sub-parts drawn from each part of more than ``subpart_max_cells`` cells, which
+            then stands for the part (0: every part is used whole).
+        subpart_min_cells: fewest cells of a sub-part.
+        subpart_max_cells: most cells of a sub-part; parts of at most this many cells are used whole.
     """
 
     variant: str = "order"
@@ -58,6 +82,9 @@ class DatasetOptions:
     test_percent: int = 10
     shard_rows: int = 50_000
     workers: int = 2
+    subparts: int = 0
+    subpart_min_cells: int = 2
+    subpart_max_cells: int = 10
 
     def check(self) -> None:
         problems = []
@@ -69,6 +96,10 @@ class DatasetOptions:
             problems.append("test_percent must be within 0..100")
         if self.shard_rows < 1:
             problems.append("shard_rows must be at least 1")
+        if self.subparts < 0:
+            problems.append("subparts must be at least 0")
+        if not 2 <= self.subpart_min_cells <= self.subpart_max_cells:
+            problems.append("sub-part cells must satisfy 2 <= subpart_min_cells <= subpart_max_cells")
         if problems:
             raise CsgptError("dataset options: " + "; ".join(problems))
 
@@ -78,12 +109,17 @@ class DatasetSummary:
     """What a build made.
 
     Attributes:
-        parts: parts whose pairs are in the shards.
-        duplicates: parts left out as copies of another.
+        parts: parts and sub-parts whose pairs are in the shards.
+        duplicates: parts and sub-parts left out as copies of another.
         disconnected: parts (among ``parts``) whose cells do not all connect.
-        rows: pairs by split.
-        cell_counts: parts by number of cells.
+        rows: pairs by split, as written (train pairs repeated by their source's weight).
+        cell_counts: parts and sub-parts by number of cells.
         skipped: parts and manifest lines left out as bad (``dataset.json`` has each reason).
+        subparts: sub-parts among ``parts``.
+        sources: per source: its kind, weight and licence, the source parts used (``parts``),
+            the units kept by split (``units``), the pairs by split before weighting
+            (``pairs``), the train pairs written (``train_rows``), and units by cell count and
+            split (``cell_counts``).
     """
 
     parts: int
@@ -92,6 +128,8 @@ class DatasetSummary:
     rows: dict[str, int]
     cell_counts: dict[int, int]
     skipped: int = 0
+    subparts: int = 0
+    sources: dict[str, dict[str, Any]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -100,6 +138,26 @@ class Skipped:
 
     part_id: str | None
     reason: str
+    source: str | None = None
+
+
+@dataclass(frozen=True)
+class _Unit:
+    """A part or a sub-part: what gets orderings and pairs."""
+
+    source: Source
+    part_id: str
+    cells: tuple[Cell, ...]
+    subpart: str = ""
+    source_cells: tuple[int, ...] | None = None  # a sub-part's cells, as indices into the source part
+    edges: tuple[tuple[int, int], ...] | None = None  # a sub-part's contacts, known from its source part
+
+    @property
+    def key(self) -> str:
+        return f"{self.source.name}/{self.part_id}" + (f"~{self.subpart}" if self.subpart else "")
+
+    def ref(self) -> dict[str, str]:
+        return {"source": self.source.name, "part_id": self.part_id, "subpart": self.subpart}
 
 
 def in_test_split(part_id: str, test_percent: int) -> bool:
@@ -148,8 +206,15 @@ def load_parts(parts_dir: str | Path, skipped: list[Skipped] | None = None) -> l
     return sorted(parts.items())
 
 
-def _pairs_of(part_id: str, cells: tuple[Cell, ...], options: DatasetOptions) -> dict[str, Any]:
-    """Everything the shards need of one part (the per-part work, run in a worker)."""
+def _steps_of(folder: Path) -> dict[str, str]:
+    """The STEP file each converted part came from, by part id (from the convert manifest)."""
+    from csgpt.convert.runner import read_manifest
+
+    return {r["part_id"]: str(r["source"]) for r in read_manifest(folder, []) if r["status"] == "converted"}
+
+
+def _checked(cells: Sequence[Cell]) -> Any:
+    """The part's check (:class:`~csgpt.csg.PartCheck`); raises when its cells are bad."""
     from csgpt.convert.verify import check_cells
 
     report = check_cells(cells)
@@ -163,10 +228,28 @@ def _pairs_of(part_id: str, cells: tuple[Cell, ...], options: DatasetOptions) ->
         (i, j), v = next(iter(report.overlaps.items()))
         more = f" (and {len(report.overlaps) - 1} more pairs)" if len(report.overlaps) > 1 else ""
         raise CsgptError(f"cells C{i + 1} and C{j + 1} overlap by {v:.4g} mm^3{more}")
-    edges = sorted(set(report.contacts) | set(report.overlaps))
-    seed = int(hashlib.sha256(f"{options.seed}:{part_id}".encode()).hexdigest()[:16], 16)
+    return report
+
+
+def _seed_of(options: DatasetOptions, *key: object) -> int:
+    return int(hashlib.sha256(":".join(map(str, (options.seed, *key))).encode()).hexdigest()[:16], 16)
+
+
+def _pairs_of(
+    part_id: str, cells: tuple[Cell, ...], options: DatasetOptions, edges: Sequence[tuple[int, int]] | None = None
+) -> dict[str, Any]:
+    """Everything the shards need of one part or sub-part (the per-part work, run in a worker).
+
+    ``edges`` are a sub-part's contacts, known from its checked source part; a whole part is checked here.
+    """
+    connected = True
+    if edges is None:
+        report = _checked(cells)
+        edges = sorted(set(report.contacts) | set(report.overlaps))
+        connected = report.connected
     rows, seen = [], set()
-    for ordering, cut in splits(options.variant, len(cells), edges, options.max_orderings, np.random.default_rng(seed)):
+    rng = np.random.default_rng(_seed_of(options, part_id))
+    for ordering, cut in splits(options.variant, len(cells), edges, options.max_orderings, rng):
         input_cells = [cells[i] for i in ordering[:cut]]
         output_cells = [cells[i] for i in ordering[cut:]]
         input_text, output_text = write_pair(input_cells, output_cells)
@@ -177,7 +260,6 @@ def _pairs_of(part_id: str, cells: tuple[Cell, ...], options: DatasetOptions) ->
         reuse = reuse_line.removeprefix("# reuse:").split() if reuse_line.startswith("# reuse:") else []
         rows.append(
             {
-                "part_id": part_id,
                 "input": input_text,
                 "output": output_text,
                 "reuse": reuse,
@@ -189,13 +271,42 @@ def _pairs_of(part_id: str, cells: tuple[Cell, ...], options: DatasetOptions) ->
                 "text": "",
             }
         )
-    return {"part_id": part_id, "cells": len(cells), "connected": report.connected, "edges": edges, "rows": rows}
+    return {"cells": len(cells), "connected": connected, "edges": [list(e) for e in edges], "rows": rows}
 
 
-def _work_path(out: Path, part_id: str, options: DatasetOptions) -> Path:
-    key = json.dumps({k: v for k, v in asdict(options).items() if k in ("variant", "max_orderings", "seed")})
-    digest = hashlib.sha256(key.encode()).hexdigest()[:8]
-    return out / ".work" / f"{part_id}-{digest}.json"
+def _subparts_of(part_id: str, cells: tuple[Cell, ...], options: DatasetOptions) -> dict[str, Any]:
+    """A large part's contact graph and its sub-parts, each with its signature (run in a worker)."""
+    report = _checked(cells)
+    edges = sorted(set(report.contacts) | set(report.overlaps))
+    base = _seed_of(options, "subparts", part_id)
+    drawn = draw_subparts(
+        len(cells),
+        edges,
+        options.subparts,
+        options.subpart_min_cells,
+        options.subpart_max_cells,
+        lambda k: np.random.default_rng([base, k]),
+    )
+    subparts = []
+    for subset in drawn:
+        moved = at_origin([cells[i] for i in subset])
+        subparts.append({"cells": list(subset), "signature": signature(moved)})
+    return {"edges": [list(e) for e in edges], "subparts": subparts}
+
+
+def _digest(*values: object) -> str:
+    return hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()[:8]
+
+
+def _pairs_path(out: Path, unit: _Unit, options: DatasetOptions) -> Path:
+    digest = _digest(options.variant, options.max_orderings, options.seed, unit.source_cells)
+    name = unit.part_id + (f"~{unit.subpart}" if unit.subpart else "")
+    return out / ".work" / f"{unit.source.name}.{name}-{digest}.json"
+
+
+def _subparts_path(out: Path, source: Source, part_id: str, options: DatasetOptions) -> Path:
+    digest = _digest(options.seed, options.subparts, options.subpart_min_cells, options.subpart_max_cells)
+    return out / ".work" / f"{source.name}.{part_id}-subparts-{digest}.json"
 
 
 def _write_atomic(path: Path, data: bytes) -> None:
@@ -204,151 +315,279 @@ def _write_atomic(path: Path, data: bytes) -> None:
     os.replace(tmp, path)
 
 
-def _do_part(args: tuple[str, tuple[Cell, ...], DatasetOptions, str]) -> str:
-    """One part's pairs, or why it is skipped, written to its work file."""
+def _do_pairs(args: tuple[str, tuple[Cell, ...], DatasetOptions, list[list[int]] | None, str]) -> None:
+    """One unit's pairs (drawn with the seed and its name), or why it is skipped, written to its work file."""
+    part_id, cells, options, edges, path = args
+    try:
+        result = _pairs_of(part_id, cells, options, None if edges is None else [(i, j) for i, j in edges])
+    except CsgptError as e:  # a bad part is skipped with its reason; the build goes on
+        result = {"skipped": str(e)}
+    _write_atomic(Path(path), json.dumps(result, sort_keys=True).encode())
+
+
+def _do_subparts(args: tuple[str, tuple[Cell, ...], DatasetOptions, str]) -> None:
+    """One large part's sub-parts, or why it is skipped, written to its work file."""
     part_id, cells, options, path = args
     try:
-        result = _pairs_of(part_id, cells, options)
-    except CsgptError as e:  # a bad part is skipped with its reason; the build goes on
-        result = {"part_id": part_id, "skipped": str(e)}
+        result = _subparts_of(part_id, cells, options)
+    except CsgptError as e:
+        result = {"skipped": str(e)}
     _write_atomic(Path(path), json.dumps(result, sort_keys=True).encode())
-    return part_id
 
 
-def _write_shards(out: Path, split: str, rows: list[dict[str, Any]], shard_rows: int) -> list[str]:
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    schema = pa.schema(
-        [
-            ("part_id", pa.string()),
-            ("input", pa.string()),
-            ("output", pa.string()),
-            ("reuse", pa.list_(pa.string())),
-            ("input_cells", pa.int32()),
-            ("output_cells", pa.int32()),
-            ("variant", pa.string()),
-            ("ordering", pa.list_(pa.int32())),
-            ("cut", pa.int32()),
-            ("text", pa.string()),
-        ]
-    )
-    count = max(1, -(-len(rows) // shard_rows))
-    names = []
-    for k in range(count):
-        chunk = rows[k * shard_rows : (k + 1) * shard_rows]
-        table = pa.Table.from_pylist(chunk, schema=schema)
-        name = f"{split}-{k:05d}-of-{count:05d}.parquet"
-        tmp = out / f".{name}.tmp"
-        pq.write_table(table, tmp, compression="zstd")
-        os.replace(tmp, out / name)
-        names.append(name)
-    return names
-
-
-def build_dataset(
-    parts_dir: str | Path, output_dir: str | Path, options: DatasetOptions = DatasetOptions(), progress: bool = True
-) -> DatasetSummary:
-    """Build the pairs of every converted part in ``parts_dir`` into ``output_dir``.
-
-    Raises:
-        CsgptError: bad options, or a parts folder that is missing or broken.
-    """
-    options.check()
-    out = Path(output_dir)
-    (out / ".work").mkdir(parents=True, exist_ok=True)
-    skipped: list[Skipped] = []
-    kept: dict[str, tuple[Cell, ...]] = {}
-    duplicate_of: dict[str, str] = {}
-    first_by_signature: dict[str, str] = {}
-    for pid, found in load_parts(parts_dir, skipped):
-        try:
-            cells = at_origin(found)
-            sig = signature(cells)
-        except (CsgptError, ValueError, ArithmeticError) as e:  # a part the canonical form cannot take
-            skipped.append(Skipped(pid, f"cannot be moved to the origin: {type(e).__name__}: {e}"))
-            continue
-        if sig in first_by_signature:
-            duplicate_of[pid] = first_by_signature[sig]
-        else:
-            first_by_signature[sig] = pid
-            kept[pid] = cells
-
-    todo = [(pid, cells, options, str(_work_path(out, pid, options))) for pid, cells in kept.items()]
-    todo = [t for t in todo if not Path(t[3]).exists()]
+def _run(work: Callable[[T], None], todo: list[T], total: int, workers: int, progress: bool, desc: str) -> None:
+    """Run the per-part work that is not done yet, in processes, with a progress bar."""
     bar = None
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(kept), initial=len(kept) - len(todo), unit="part", desc="dataset")
-    if options.workers > 1 and len(todo) > 1:
-        with ProcessPoolExecutor(options.workers) as pool:
-            for _ in pool.map(_do_part, todo, chunksize=4):
+        bar = tqdm(total=total, initial=total - len(todo), unit="part", desc=desc)
+    if workers > 1 and len(todo) > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            for _ in pool.map(work, todo, chunksize=4):
                 if bar is not None:
                     bar.update()
     else:
         for t in todo:
-            _do_part(t)
+            work(t)
             if bar is not None:
                 bar.update()
     if bar is not None:
         bar.close()
 
-    results = []
-    for pid in kept:
-        result = json.loads(_work_path(out, pid, options).read_text())
+
+def _load(sources: Sequence[Source], skipped: list[Skipped]) -> list[tuple[Source, str, tuple[Cell, ...]]]:
+    """Every source's parts, moved to the origin, in source order then by part id."""
+    found = []
+    for source in sources:
+        mine: list[Skipped] = []
+        for pid, cells in load_parts(source.path, mine):
+            try:
+                found.append((source, pid, at_origin(cells)))
+            except (CsgptError, ValueError, ArithmeticError) as e:  # a part the canonical form cannot take
+                mine.append(Skipped(pid, f"cannot be moved to the origin: {type(e).__name__}: {e}"))
+        skipped.extend(Skipped(s.part_id, s.reason, source.name) for s in mine)
+    return found
+
+
+def _units(
+    parts: list[tuple[Source, str, tuple[Cell, ...]]],
+    out: Path,
+    options: DatasetOptions,
+    progress: bool,
+    skipped: list[Skipped],
+) -> list[tuple[_Unit, str | None]]:
+    """The parts and sub-parts to build pairs of, each with its signature (None: computed later)."""
+    large = [(s, pid, cells) for s, pid, cells in parts if options.subparts and len(cells) > options.subpart_max_cells]
+    todo = [(pid, cells, options, str(_subparts_path(out, s, pid, options))) for s, pid, cells in large]
+    todo = [t for t in todo if not Path(t[3]).exists()]
+    _run(_do_subparts, todo, len(large), options.workers, progress and bool(large), "sub-parts")
+    units: list[tuple[_Unit, str | None]] = []
+    for source, pid, cells in parts:
+        if not (options.subparts and len(cells) > options.subpart_max_cells):
+            units.append((_Unit(source, pid, cells), None))
+            continue
+        result = json.loads(_subparts_path(out, source, pid, options).read_text())
         if "skipped" in result:
-            skipped.append(Skipped(pid, result["skipped"]))
+            skipped.append(Skipped(pid, result["skipped"], source.name))
+            continue
+        edges = [tuple(e) for e in result["edges"]]
+        for k, sub in enumerate(result["subparts"]):
+            subset = tuple(sub["cells"])
+            unit = _Unit(
+                source,
+                pid,
+                at_origin([cells[i] for i in subset]),
+                subpart=f"s{k:02d}",
+                source_cells=subset,
+                edges=tuple(induced_edges(subset, edges)),
+            )
+            units.append((unit, sub["signature"]))
+    return units
+
+
+def _deduplicated(
+    units: list[tuple[_Unit, str | None]], skipped: list[Skipped]
+) -> tuple[list[_Unit], list[dict[str, Any]]]:
+    """The units that are no copy of an earlier one, and the copies with what they copy."""
+    kept: list[_Unit] = []
+    duplicates: list[dict[str, Any]] = []
+    first: dict[str, _Unit] = {}
+    for unit, sig in units:
+        if sig is None:
+            try:
+                sig = signature(unit.cells)
+            except (CsgptError, ValueError, ArithmeticError) as e:
+                skipped.append(Skipped(unit.part_id, f"has no signature: {type(e).__name__}: {e}", unit.source.name))
+                continue
+        if sig in first:
+            duplicates.append({**unit.ref(), "duplicate_of": first[sig].ref()})
         else:
-            results.append(result)
-    rows: dict[str, list[dict[str, Any]]] = {"train": [], "test": []}
-    split_of = {}
-    for r in results:
-        split = "test" if in_test_split(r["part_id"], options.test_percent) else "train"
-        split_of[r["part_id"]] = split
-        rows[split].extend(r["rows"])
+            first[sig] = unit
+            kept.append(unit)
+    return kept, duplicates
+
+
+def _sources_of(parts: str | Path | Source | Sequence[str | Path | Source]) -> list[Source]:
+    if isinstance(parts, (str, Path, Source)):
+        parts = [parts]
+    sources = [p for p in parts if isinstance(p, Source)]
+    plain = [p for p in parts if not isinstance(p, Source)]
+    return sources + parse_sources(plain) if plain else sources
+
+
+def build_dataset(
+    parts: str | Path | Source | Sequence[str | Path | Source],
+    output_dir: str | Path,
+    options: DatasetOptions = DatasetOptions(),  # noqa: B008 (a frozen value)
+    progress: bool = True,
+) -> DatasetSummary:
+    """Build the pairs of every converted part of the sources into ``output_dir``.
+
+    Args:
+        parts: a ``csgpt convert`` folder, a :class:`~csgpt.dataset.sources.Source`, or several
+            (see :func:`~csgpt.dataset.sources.parse_sources` for ``NAME=DIR``).
+        output_dir: the dataset folder.
+        options: how to build.
+        progress: show progress bars.
+
+    Raises:
+        CsgptError: bad options or sources, or a parts folder that is missing or broken.
+    """
+    options.check()
+    sources = _sources_of(parts)
+    out = Path(output_dir)
+    (out / ".work").mkdir(parents=True, exist_ok=True)
+    skipped: list[Skipped] = []
+    units, duplicates = _deduplicated(_units(_load(sources, skipped), out, options, progress, skipped), skipped)
+
+    todo = []
+    for u in units:
+        path = _pairs_path(out, u, options)
+        if not path.exists():
+            edges = None if u.edges is None else [list(e) for e in u.edges]
+            todo.append((u.part_id + (f"~{u.subpart}" if u.subpart else ""), u.cells, options, edges, str(path)))
+    _run(_do_pairs, todo, len(units), options.workers, progress, "dataset")
+
+    results = []
+    for unit in units:
+        result = json.loads(_pairs_path(out, unit, options).read_text())
+        if "skipped" in result:
+            skipped.append(Skipped(unit.part_id, result["skipped"], unit.source.name))
+        else:
+            split = "test" if in_test_split(unit.part_id, options.test_percent) else "train"
+            results.append((unit, split, result))
+    rows = _rows(results, options)
     for old in out.glob("*.parquet"):
         old.unlink()
-    shards = {split: _write_shards(out, split, rows[split], options.shard_rows) for split in rows if rows[split]}
-
-    cell_counts: dict[int, int] = {}
-    for r in results:
-        cell_counts[r["cells"]] = cell_counts.get(r["cells"], 0) + 1
-    summary = DatasetSummary(
-        parts=len(results),
-        duplicates=len(duplicate_of),
-        disconnected=sum(not r["connected"] for r in results),
-        rows={k: len(v) for k, v in rows.items()},
-        cell_counts=dict(sorted(cell_counts.items())),
-        skipped=len(skipped),
-    )
-    manifest = {
-        "options": {k: v for k, v in asdict(options).items() if k != "workers"},
-        "summary": asdict(summary),
-        "shards": shards,
-        "parts": [
-            {
-                "part_id": r["part_id"],
-                "cells": r["cells"],
-                "split": split_of[r["part_id"]],
-                "pairs": len(r["rows"]),
-                "connected": r["connected"],
-            }
-            for r in results
-        ],
-        "duplicates": [{"part_id": d, "duplicate_of": k} for d, k in sorted(duplicate_of.items())],
-        "skipped": [asdict(s) for s in skipped],
-    }
-    _write_atomic(out / "dataset.json", (json.dumps(manifest, indent=1, sort_keys=True) + "\n").encode())
-    from csgpt.dataset.stats import write_cell_count_figure
-
-    write_cell_count_figure(summary.cell_counts, out / "parts_by_cells.png")
+    shards = {split: write_shards(out, split, rows[split], options.shard_rows) for split in rows if rows[split]}
+    summary = _summary(sources, results, rows, len(duplicates), len(skipped))
+    _write_manifest(out, options, summary, shards, results, duplicates, skipped, sources)
+    _write_figures(out, summary)
     return summary
 
 
-def iter_rows(data_dir: str | Path, split: str) -> Iterable[dict[str, Any]]:
-    """The rows of one split, shard by shard (for tools that need no ``datasets``)."""
-    import pyarrow.parquet as pq
+def _rows(results: list[tuple[_Unit, str, dict[str, Any]]], options: DatasetOptions) -> dict[str, list[dict[str, Any]]]:
+    """The shards' rows by split; a train row as many times as its source's weight draws."""
+    rows: dict[str, list[dict[str, Any]]] = {"train": [], "test": []}
+    for unit, split, result in results:
+        labels = {"part_id": unit.part_id, "source": unit.source.name, "source_kind": unit.source.kind,
+                  "subpart": unit.subpart}  # fmt: skip
+        for k, row in enumerate(result["rows"]):
+            times = 1 if split == "test" else copies(unit.source.weight, options.seed, f"{unit.key}:{k}")
+            rows[split].extend([{**labels, **row}] * times)
+    return rows
 
-    for shard in sorted(Path(data_dir).glob(f"{split}-*.parquet")):
-        yield from pq.read_table(shard).to_pylist()
+
+def _summary(
+    sources: Sequence[Source],
+    results: list[tuple[_Unit, str, dict[str, Any]]],
+    rows: dict[str, list[dict[str, Any]]],
+    duplicates: int,
+    skipped: int,
+) -> DatasetSummary:
+    cell_counts: dict[int, int] = {}
+    per_source: dict[str, dict[str, Any]] = {}
+    for s in sources:
+        per_source[s.name] = {**s.record(), "parts": 0, "subparts": 0, "units": {"train": 0, "test": 0},
+                              "pairs": {"train": 0, "test": 0}, "train_rows": 0,
+                              "cell_counts": {"train": {}, "test": {}}}  # fmt: skip
+    whole_parts: dict[str, set[str]] = {s.name: set() for s in sources}
+    for unit, split, result in results:
+        n = result["cells"]
+        cell_counts[n] = cell_counts.get(n, 0) + 1
+        entry = per_source[unit.source.name]
+        whole_parts[unit.source.name].add(unit.part_id)
+        entry["subparts"] += bool(unit.subpart)
+        entry["units"][split] += 1
+        entry["pairs"][split] += len(result["rows"])
+        counts = entry["cell_counts"][split]
+        counts[n] = counts.get(n, 0) + 1
+    for name, entry in per_source.items():
+        entry["parts"] = len(whole_parts[name])
+        entry["train_rows"] = sum(r["source"] == name for r in rows["train"])
+        entry["cell_counts"] = {k: dict(sorted(v.items())) for k, v in entry["cell_counts"].items()}
+    return DatasetSummary(
+        parts=len(results),
+        duplicates=duplicates,
+        disconnected=sum(not r["connected"] for _, _, r in results),
+        rows={k: len(v) for k, v in rows.items()},
+        cell_counts=dict(sorted(cell_counts.items())),
+        skipped=skipped,
+        subparts=sum(bool(u.subpart) for u, _, _ in results),
+        sources=per_source,
+    )
+
+
+def _write_manifest(
+    out: Path,
+    options: DatasetOptions,
+    summary: DatasetSummary,
+    shards: dict[str, list[str]],
+    results: list[tuple[_Unit, str, dict[str, Any]]],
+    duplicates: list[dict[str, Any]],
+    skipped: list[Skipped],
+    sources: Sequence[Source],
+) -> None:
+    """``dataset.json``: options, sources and their mix, counts, where every part came from, what was left out."""
+    steps = {s.name: _steps_of(s.path) for s in sources}
+    parts = []
+    for unit, split, result in results:
+        entry = {**unit.ref(), "cells": result["cells"], "split": split, "pairs": len(result["rows"]),
+                 "connected": result["connected"], "step": steps[unit.source.name].get(unit.part_id)}  # fmt: skip
+        if unit.source_cells is not None:
+            entry["source_cells"] = [f"C{i + 1}" for i in unit.source_cells]
+        parts.append(entry)
+    manifest = {
+        "options": {k: v for k, v in asdict(options).items() if k != "workers"},
+        "sources": [s.record() for s in sources],
+        "summary": asdict(summary),
+        "shards": shards,
+        "parts": parts,
+        "duplicates": duplicates,
+        "skipped": [asdict(s) for s in skipped],
+    }
+    _write_atomic(out / "dataset.json", (json.dumps(manifest, indent=1, sort_keys=True) + "\n").encode())
+
+
+def _write_figures(out: Path, summary: DatasetSummary) -> None:
+    """The paper's Figure 4: every part and sub-part, and the test split alone, each source in its colour.
+
+    The test split's figure is ``parts_by_cells_heldout.png``: a name holding ``test`` or ``train``
+    would be taken for a shard by ``datasets.load_dataset``.
+    """
+    from csgpt.dataset.stats import write_source_cell_count_figure
+
+    def by_source(splits: Sequence[str]) -> dict[str, dict[int, int]]:
+        counts: dict[str, dict[int, int]] = {}
+        for name, s in summary.sources.items():
+            mine = counts.setdefault(name if len(summary.sources) > 1 else "", {})
+            for split in splits:
+                for n, k in s["cell_counts"][split].items():
+                    mine[n] = mine.get(n, 0) + k
+        return counts
+
+    write_source_cell_count_figure(by_source(("train", "test")), out / "parts_by_cells.png")
+    write_source_cell_count_figure(
+        by_source(("test",)), out / "parts_by_cells_heldout.png", "Test split: parts by number of cells"
+    )
