@@ -82,3 +82,24 @@ def test_ablation_puts_each_variant_beside_the_papers(summary, tmp_path):
     assert "| Correct syntax & logic | 0.667 | 0.965 | 0.667 | 0.973 |" in lines
     numbers = json.loads((tmp_path / "ablation.json").read_text())
     assert list(numbers["variants"]) == ["none", "order"] and numbers["paper"]["cut"]["syntax"] == 0.960
+
+
+def test_report_puts_sources_side_by_side(tmp_path):
+    plate, boss = EXAMPLES["boss_plate"]().cells
+    given, truth = write_pair([plate], [boss])
+    records = []
+    for source, kind, generated in (("synthetic", "synthetic", truth), ("mfcad", "real", "oops("),
+                                    ("abc", "real", truth)):  # fmt: skip
+        r = pair_metrics(given, truth, generated)
+        records.append({**r, "rejected": 0, "source": source, "source_kind": kind})
+    text = write_report(summarize(records), tmp_path, {"model": "m"}).read_text()
+    section = text.split("## Table 1 by source")[1].split("\n## ")[0]
+    header = next(line for line in section.splitlines() if line.startswith("| Metric"))
+    assert header == "| Metric | abc (real) | mfcad (real) | synthetic | real | all | Paper (order) |"
+    syntax = next(line for line in section.splitlines() if line.startswith("| Correct syntax |"))
+    assert syntax == "| Correct syntax | 1.000 | 0.000 | 1.000 | 0.500 | 0.667 | 1.000 |"
+    assert "| Pairs | 1 | 1 | 1 | 2 | 3 | — |" in section
+    assert json.loads((tmp_path / "report.json").read_text())["summary"]["by_source"]["real"]["table1"]["pairs"] == 2
+    for r in records:  # records of an older dataset, whose rows name no source: no such section
+        del r["source"], r["source_kind"]
+    assert "## Table 1 by source" not in write_report(summarize(records), tmp_path / "old", {}).read_text()

@@ -36,6 +36,8 @@ def test_evaluate_writes_the_report_and_resumes(data_dir, model_dir, tmp_path): 
     assert len(made) == 3 and {r["candidates"] for r in made} == {2}
     assert summary["table1"]["pairs"] == 3
     assert all(r["rejected"] == 2 - r["passed"] for r in made)
+    assert {(r["source"], r["source_kind"]) for r in made} == {("parts", "unknown")}  # from the rows
+    assert list(summary["by_source"]) == ["parts"]
 
     # A run killed while writing a line: the cut line is dropped and that pair is done again.
     lines = (out / RECORDS).read_text().splitlines()

@@ -80,3 +80,27 @@ def test_no_records():
     summary = summarize([])
     assert summary["table1"]["pairs"] == 0 and summary["table1"]["syntax"] is None
     assert summary["figure5"]["counts"] == [] and summary["figure6"]["pairs"] == []
+
+
+def sourced(source, kind, **kwargs):
+    return {**record(**kwargs), "source": source, "source_kind": kind}
+
+
+def test_table1_by_source_puts_the_real_split_beside_the_synthetic_one():
+    records = [
+        sourced("synthetic", "synthetic", truth=1, given=1, generated=1, same=True, iou=1.0, connected=True),
+        sourced("synthetic", "synthetic", truth=1, given=1, generated=1, iou=0.5, connected=True),
+        sourced("mfcad", "real", truth=2, given=1, generated=None),
+        sourced("abc", "real", truth=2, given=3, generated=2, same=True, connected=False),
+    ]
+    groups = summarize(records)["by_source"]
+    assert list(groups) == ["abc", "mfcad", "synthetic", "real", "all"]
+    assert {k: g["table1"]["pairs"] for k, g in groups.items()} == {"abc": 1, "mfcad": 1, "synthetic": 2, "real": 2,
+                                                                    "all": 4}  # fmt: skip
+    assert groups["synthetic"]["table1"]["same_structure"] == 0.5 and groups["real"]["table1"]["syntax"] == 0.5
+    assert groups["real"]["table1"]["connected"] == 0.0 and groups["synthetic"]["table1"]["iou"] == 0.75
+    assert groups["all"]["table1"] == summarize(records)["table1"]
+    assert groups["abc"]["kind"] == "real" and groups["synthetic"]["kind"] == "synthetic"
+    # One source alone: no group beside it; records that do not name their source: no table.
+    assert list(summarize(records[:2])["by_source"]) == ["synthetic"]
+    assert summarize(RECORDS)["by_source"] == {}

@@ -20,7 +20,7 @@ from csgpt.evaluate.iou import MAX_TERMS
 from csgpt.evaluate.paper import PAPER_BEST, PAPER_METRICS, PAPER_TABLE1, PAPER_TABLE3
 from csgpt.evaluate.structure import PARAMETER_TOLERANCE
 
-__all__ = ["ablation_table", "table1", "table3", "write_ablation", "write_report"]
+__all__ = ["ablation_table", "source_table", "table1", "table3", "write_ablation", "write_report"]
 
 NONE = "—"
 
@@ -75,6 +75,34 @@ def table1(summary: Mapping[str, Any], paper_variant: str = PAPER_BEST) -> list[
         rows.append([EXTRA_METRICS["text_following"], score, NONE])
     rows.append(["Pairs", _number(ours["pairs"]), NONE])
     return _table(["Metric", "This run", f"Paper ({paper_variant})"], rows)
+
+
+def source_table(summary: Mapping[str, Any], paper_variant: str = PAPER_BEST) -> list[str]:
+    """Table 1 for each source's pairs side by side (the real test split beside the synthetic one), as Markdown.
+
+    Empty when the summary has no ``by_source`` (records that do not name their sources).
+    """
+    groups = summary.get("by_source") or {}
+    if not groups:
+        return []
+    header = ["Metric"] + [f"{name} ({g['kind']})" if g["kind"] and g["kind"] != name else name
+                           for name, g in groups.items()] + [f"Paper ({paper_variant})"]  # fmt: skip
+    paper = PAPER_TABLE1.get(paper_variant, {})
+    rows = []
+    for metric, name in PAPER_METRICS.items():
+        row = [f"**{name}**" if metric == "syntax_logic" else name]
+        for g in groups.values():
+            value = _number(g["table1"].get(metric))
+            if metric in g["defined"] and g["defined"][metric] < g["table1"]["pairs"]:
+                value += f" (of {g['defined'][metric]})"
+            row.append(value)
+        rows.append([*row, _number(paper.get(metric))])
+    extra = [("iou", EXTRA_METRICS["iou"]), ("passed", "A candidate passed every check (share of pairs)"),
+             ("seconds_mean", "Seconds per pair (mean)"), ("pairs", "Pairs")]  # fmt: skip
+    for metric, name in extra:
+        digits = 1 if metric == "seconds_mean" else 3
+        rows.append([name, *(_number(g["table1"].get(metric), digits) for g in groups.values()), NONE])
+    return _table(header, rows)
 
 
 def table3(summary: Mapping[str, Any]) -> list[str]:
@@ -140,6 +168,18 @@ def write_report(
     lines = [f"# csgpt evaluation: {summary.get('model', '')}", "", "## What was evaluated", ""]
     lines += _table(["Item", "Value"], [[str(k), _cell(v)] for k, v in identity.items()])
     lines += ["", "## Table 1", "", *table1(summary, paper_variant), ""]
+    by_source = source_table(summary, paper_variant)
+    if by_source:
+        lines += [
+            "## Table 1 by source: the real test split beside the synthetic one",
+            "",
+            "The same completions as Table 1, grouped by the source of each pair's part (the dataset's `source` "
+            "column; `real` is every real source together). The test split holds out whole source parts: no "
+            "sub-part of a test part is in the train split.",
+            "",
+            *by_source,
+            "",
+        ]
     lines += [
         "## Figure 5: generated cells by ground-truth cells",
         "",

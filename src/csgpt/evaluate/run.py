@@ -14,10 +14,11 @@ import json
 import random
 import time
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from csgpt.complete.settings import DecodingConfig
 from csgpt.errors import CsgptError
 
 __all__ = ["RECORDS", "EvaluateOptions", "evaluate", "select_rows"]
@@ -26,26 +27,46 @@ RECORDS = "records.jsonl"
 RUN = "run.json"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class EvaluateOptions:
-    """What is evaluated and how completions are decoded (the completion command's options)."""
+    """What is evaluated and how completions are decoded (the completion command's settings).
+
+    Attributes:
+        split: the split to complete.
+        limit: how many of its pairs, drawn with the decoding seed (None: all).
+        decoding: the settings of every completion; its seed draws the sample, and pair ``i``
+            is completed with seed ``seed + i``; its time limit holds for each pair.
+
+    ``EvaluateOptions(limit=3, num_candidates=2)``: fields of :class:`DecodingConfig` may be given
+    by name, replacing those of ``decoding``.
+    """
 
     split: str = "test"
     limit: int | None = None
-    seed: int = 0
-    num_candidates: int = 8
-    temperature: float = 0.8
-    max_new_tokens: int = 768
-    stepwise: bool = True
-    redraws: int = 48
+    decoding: DecodingConfig = field(default_factory=DecodingConfig)
+
+    def __init__(
+        self, split: str = "test", limit: int | None = None, decoding: DecodingConfig | None = None, **settings: Any
+    ) -> None:
+        object.__setattr__(self, "split", split)
+        object.__setattr__(self, "limit", limit)
+        object.__setattr__(self, "decoding", (decoding or DecodingConfig()).with_changes(**settings))
+
+    @property
+    def seed(self) -> int:
+        return self.decoding.seed
 
     def check(self) -> None:
+        """Raise once for every problem at the same time.
+
+        Raises:
+            CsgptError: the options out of range, each with its flag.
+        """
+        problems = self.decoding.problems()
         if self.limit is not None and self.limit < 1:
-            raise CsgptError("--limit must be at least 1")
-        if self.num_candidates < 1 or self.max_new_tokens < 1 or self.temperature < 0 or self.redraws < 0:
-            raise CsgptError(
-                "--num-candidates and --max-new-tokens must be at least 1, --temperature and --redraws at least 0"
-            )
+            problems.insert(0, "--limit must be at least 1")
+        if problems:
+            raise CsgptError("; ".join(problems))
 
 
 def select_rows(data_dir: Path, options: EvaluateOptions) -> list[tuple[int, dict[str, Any]]]:
@@ -118,17 +139,8 @@ def _measure(row: dict[str, Any], index: int, tag: str, loaded: Any, options: Ev
 
     text = (row.get("text") or "").strip() or None if loaded.with_text else None
     start = time.perf_counter()
-    result = complete(
-        row["input"],
-        text=text,
-        model=loaded,
-        num_candidates=options.num_candidates,
-        temperature=options.temperature,
-        max_new_tokens=options.max_new_tokens,
-        seed=options.seed + index,
-        stepwise=options.stepwise,
-        redraws=options.redraws,
-    )
+    decoding = options.decoding.with_changes(seed=options.decoding.seed + index)
+    result = complete(row["input"], text=text, model=loaded, config=decoding)
     chosen = result.most_likely
     generated = chosen.text if chosen is not None else None
     metrics = pair_metrics(row["input"], row["output"], generated, text=text or "")
@@ -138,8 +150,11 @@ def _measure(row: dict[str, Any], index: int, tag: str, loaded: Any, options: Ev
         "model": tag,
         "index": index,
         "part_id": row.get("part_id"),
+        "source": row.get("source"),
+        "source_kind": row.get("source_kind"),
         "text": text,
         "passed": result.best is not None,
+        "timed_out": result.timed_out,
         "rejected": result.rejected,
         "candidates": len(result.candidates),
         "seconds": round(time.perf_counter() - start, 3),
@@ -211,12 +226,9 @@ def evaluate(
         "sample": "all" if options.limit is None else f"{len(rows)} drawn with seed {options.seed}",
         "decoding": {
             "grammar": True,
-            "num_candidates": options.num_candidates,
-            "temperature": options.temperature,
-            "max_new_tokens": options.max_new_tokens,
-            "stepwise": options.stepwise,
-            "redraws": options.redraws,
+            **options.decoding.to_dict(),
             "seed": f"{options.seed} + pair index",
+            "time_limit": f"{options.decoding.time_limit:g} s per pair",
         },
         "completion seconds (all records)": round(seconds, 1),
         "this run's wall seconds": round(time.perf_counter() - start, 1),

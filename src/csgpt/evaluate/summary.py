@@ -10,6 +10,9 @@
   and ground-truth cell counts.
 - Table 3: the share with the ground truth's structure by ground-truth cell count, one row per
   model (the records' ``model`` key, e.g. ``text`` and ``no_text``).
+- By source: Table 1 for the pairs of each source (the records' ``source`` and ``source_kind``
+  keys, from the dataset's rows), for all real sources together and for all pairs, so that the real
+  test split and the synthetic one are read side by side.
 """
 
 from __future__ import annotations
@@ -109,6 +112,35 @@ def _table3(records: Sequence[Record]) -> dict[str, Any]:
     return {"truth_cells": list(range(1, columns + 1)), "models": rows}
 
 
+REAL = "real"
+"""The group of every pair whose source is of kind real."""
+
+ALL = "all"
+
+
+def _by_source(records: Sequence[Record]) -> dict[str, Any]:
+    """Table 1 per source, for the real sources together and for all; empty when no record names its source."""
+    if not any(r.get("source") for r in records):
+        return {}
+    groups: dict[str, list[Record]] = {}
+    kinds: dict[str, str] = {}
+    for r in records:
+        name = str(r.get("source") or "unknown")
+        groups.setdefault(name, []).append(r)
+        kinds[name] = str(r.get("source_kind") or "unknown")
+    columns = {name: (kinds[name], groups[name]) for name in sorted(groups)}
+    real = [r for r in records if r.get("source_kind") == REAL]
+    if real and len(real) < len(records) or sum(k == REAL for k in kinds.values()) > 1:
+        columns[REAL] = (REAL, real)  # the real sources together, beside the synthetic one
+    if len(groups) > 1:
+        columns[ALL] = ("", list(records))
+    out = {}
+    for name, (kind, chosen) in columns.items():
+        table, defined = _table1(chosen)
+        out[name] = {"kind": kind, "table1": table, "defined": defined}
+    return out
+
+
 def summarize(records: Sequence[Record], *, model: str | None = None) -> dict[str, Any]:
     """Table 1, Figures 5 and 6 and Table 3 from per-pair records, as plain JSON-able values.
 
@@ -145,4 +177,5 @@ def summarize(records: Sequence[Record], *, model: str | None = None) -> dict[st
         "figure5": _figure5(chosen),
         "figure6": _figure6(chosen),
         "table3": _table3(records),
+        "by_source": _by_source(chosen),
     }
