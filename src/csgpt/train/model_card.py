@@ -4,8 +4,12 @@ A model folder holds the weights (``model.safetensors``), ``config.json``, the t
 ``csgpt.json``, written last, so a folder with it is complete::
 
     {"kind": "csgpt-model", "prompt_format": 1, "prompt": {"with_text": true, "end": "eos", ...},
-     "config": {...every TrainConfig field...}, "data": {...hashes and counts...},
+     "config": {...every TrainConfig field...}, "data": {...hashes and counts, "sources": [...]},
      "training": {"steps": ..., "tokens_seen": ..., "wall_seconds": ..., "eval_loss": ...}, "versions": {...}}
+
+``data.sources`` is the mix the model learnt from, taken from the dataset's ``dataset.json``: each
+source's name, kind, weight and licence, its parts and sub-parts, its train pairs as written and
+their share of the train split. A dataset built before sources were recorded gives none.
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ from typing import Any
 from csgpt.errors import CsgptError
 from csgpt.train.prompts import PROMPT_FORMAT
 
-__all__ = ["MODEL_CARD", "read_model_card", "write_model_card"]
+__all__ = ["MODEL_CARD", "data_sources", "read_model_card", "write_model_card"]
 
 MODEL_CARD = "csgpt.json"
 KIND = "csgpt-model"
@@ -35,9 +39,33 @@ def _versions() -> dict[str, str]:
     return found
 
 
+def data_sources(data_dir: str | Path) -> list[dict[str, Any]] | None:
+    """The sources of a dataset folder, as a model card records them; None when ``dataset.json`` names none."""
+    manifest = Path(data_dir) / "dataset.json"
+    try:
+        built = json.loads(manifest.read_text())
+    except (OSError, ValueError):
+        return None
+    sources = built.get("summary", {}).get("sources")
+    if not isinstance(sources, dict) or not sources:
+        return None
+    total = sum(s.get("train_rows", 0) for s in sources.values())
+    keys = ("name", "kind", "weight", "licence", "parts", "subparts", "train_rows")
+    return [
+        {**{k: s.get(k) for k in keys}, "train_share": round(s.get("train_rows", 0) / total, 4) if total else None}
+        for s in sources.values()
+    ]
+
+
 def write_model_card(folder: str | Path, card: dict[str, Any]) -> Path:
-    """Write ``csgpt.json`` (atomically), adding the kind, the prompt format and the package versions."""
+    """Write ``csgpt.json`` (atomically), adding the kind, the prompt format, the package versions and,
+    when the card's ``data`` names a dataset folder (``path``), that dataset's sources and licences."""
     path = Path(folder) / MODEL_CARD
+    data = card.get("data")
+    if isinstance(data, dict) and data.get("path") and "sources" not in data:
+        sources = data_sources(data["path"])
+        if sources is not None:
+            card = {**card, "data": {**data, "sources": sources}}
     full = {"kind": KIND, "prompt_format": PROMPT_FORMAT, **card, "versions": _versions()}
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(full, indent=1, sort_keys=True) + "\n")
