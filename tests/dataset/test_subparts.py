@@ -170,3 +170,14 @@ def test_subparts_of_a_real_mfcad_part(tmp_path):
     for u in manifest["parts"]:
         chosen = [source[int(c[1:]) - 1] for c in u["source_cells"]]
         assert 2 <= len(chosen) <= 10 and check_part(chosen).valid
+
+
+def test_a_gallery_of_subparts(large_parts, tmp_path):
+    from csgpt.dataset.gallery import write_gallery
+
+    built(large_parts, tmp_path / "data")
+    names = write_gallery(tmp_path / "data", tmp_path / "gallery.png", count=5, columns=3, size=32)
+    assert len(set(names)) == 5 and all("~s" in n for n in names)
+    assert names == write_gallery(tmp_path / "data", tmp_path / "again.png", count=5, columns=3, size=32)
+    assert (tmp_path / "gallery.png").read_bytes() == (tmp_path / "again.png").read_bytes()
+    assert (tmp_path / "gallery.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
