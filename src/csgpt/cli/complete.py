@@ -6,6 +6,9 @@ import argparse
 import sys
 from typing import Any
 
+from csgpt.cli.flags import add_config_flags, given_fields
+from csgpt.complete.settings import DecodingConfig
+
 __all__ = ["add_parser"]
 
 
@@ -21,21 +24,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--reuse", help="surfaces to build on, comma-separated (default: the script's reuse line)")
     p.add_argument("--text", help="what the completion should be, e.g. 'cylindrical boss on top'")
     p.add_argument("--model", help="a `csgpt train` output folder (default: the shipped model, text or no-text)")
-    p.add_argument("--num-candidates", type=int, default=8, help="candidates sampled in one batch")
-    p.add_argument("--temperature", type=float, default=0.8, help="sampling temperature (0: one greedy candidate)")
-    p.add_argument("--max-new-tokens", type=int, default=768, help="most tokens per candidate")
-    p.add_argument("--seed", type=int, default=0, help="seed of the sampling")
-    p.add_argument(
-        "--redraws",
-        type=int,
-        default=48,
-        help="cells a candidate may draw again after the checks reject them as written",
-    )
-    p.add_argument(
-        "--whole",
-        action="store_true",
-        help="sample whole candidates and check them when they end, as the paper does (no checks as cells are written)",
-    )
+    add_config_flags(p.add_argument_group("decoding"), DecodingConfig, DecodingConfig())
     p.add_argument("--no-render", action="store_true", help="skip part.png")
     p.add_argument("--no-step", action="store_true", help="skip part.step")
     p.set_defaults(run=run)
@@ -50,12 +39,7 @@ def run(args: argparse.Namespace) -> int:
         reuse,
         args.text,
         args.model,
-        num_candidates=args.num_candidates,
-        temperature=args.temperature,
-        max_new_tokens=args.max_new_tokens,
-        seed=args.seed,
-        stepwise=not args.whole,
-        redraws=args.redraws,
+        DecodingConfig(**given_fields(args, DecodingConfig)),
         progress=lambda line: print(f"... {line}", file=sys.stderr),
     )
     unjudged = f", {result.unjudged} of them because the checks could not judge them" if result.unjudged else ""
@@ -63,10 +47,13 @@ def run(args: argparse.Namespace) -> int:
         f"sampled {len(result.candidates)} candidates in {result.seconds:.2f} s "
         f"({result.redraws} cells drawn again as they were written{unjudged}); "
         f"{result.rejected} rejected by the checks"
+        + (f"; stopped at the time limit ({result.settings['time_limit']:g} s)" if result.timed_out else "")
     )
     for i, c in enumerate(result.candidates):
         mark = "*" if c is result.best else " "
         verdict = "passed" if c.passed else "; ".join(c.problems)
+        if c.passed and c.cut_short:
+            verdict += " (ends after its last sound cell)"
         print(f" {mark} candidate {i + 1}: log-prob {c.log_prob:9.2f}, {c.tokens:4d} tokens: {verdict}")
     if result.best is None:
         print(f"csgpt complete: {result.why_none()}; nothing written", file=sys.stderr)

@@ -5,6 +5,9 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from csgpt.cli.flags import add_config_flags, given_fields
+from csgpt.complete.settings import DecodingConfig
+
 __all__ = ["add_parser"]
 
 
@@ -27,14 +30,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument("-o", "--output", required=True, help="folder for the report")
     p.add_argument("--split", default=d.split, help="the split to complete")
     p.add_argument("--limit", type=int, help="evaluate this many pairs, drawn with --seed (default: all)")
-    p.add_argument("--seed", type=int, default=d.seed, help="seed of the sample and of each completion")
-    p.add_argument("--num-candidates", type=int, default=d.num_candidates, help="candidates per completion")
-    p.add_argument("--temperature", type=float, default=d.temperature, help="sampling temperature")
-    p.add_argument("--max-new-tokens", type=int, default=d.max_new_tokens, help="most tokens per candidate")
-    p.add_argument(
-        "--redraws", type=int, default=d.redraws, help="cells a candidate may draw again (see csgpt complete)"
-    )
-    p.add_argument("--whole", action="store_true", help="whole candidates checked when they end, as the paper samples")
+    add_config_flags(p.add_argument_group("decoding (of every pair)"), DecodingConfig, d.decoding)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
 
@@ -43,16 +39,7 @@ def run(args: argparse.Namespace) -> int:
     from csgpt.evaluate.report import table1
     from csgpt.evaluate.run import EvaluateOptions, evaluate
 
-    options = EvaluateOptions(
-        args.split,
-        args.limit,
-        args.seed,
-        args.num_candidates,
-        args.temperature,
-        args.max_new_tokens,
-        stepwise=not args.whole,
-        redraws=args.redraws,
-    )
+    options = EvaluateOptions(args.split, args.limit, DecodingConfig(**given_fields(args, DecodingConfig)))
     models: list[tuple[str, str | None]] = [("no_text" if args.text_model else "model", args.model)]
     if args.text_model:
         models.append(("text", None if args.text_model == "default" else args.text_model))

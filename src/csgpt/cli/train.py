@@ -8,42 +8,17 @@ Every field of :class:`csgpt.train.TrainConfig` is a flag (``--hidden-size``, ``
 from __future__ import annotations
 
 import argparse
-import types
-import typing
-from dataclasses import fields
 from typing import Any
 
+from csgpt.cli.flags import add_config_flags, given_fields
 from csgpt.train.presets import PRESETS, TrainConfig
 
 __all__ = ["add_parser", "config_from"]
 
 
-def _parse_type(hint: Any) -> tuple[Any, bool]:
-    """The argparse type of a field's hint, and whether it is a bool."""
-    args = typing.get_args(hint)
-    if isinstance(hint, types.UnionType) or args:
-        hint = next(a for a in args if a is not type(None))
-    return hint, hint is bool
-
-
 def _add_config_flags(p: argparse.ArgumentParser) -> None:
-    hints = typing.get_type_hints(TrainConfig)
     group = p.add_argument_group("settings (each replaces the preset's value)")
-    for f in fields(TrainConfig):
-        if f.name == "preset":
-            continue
-        flag = "--" + f.metadata.get("flag", f.name).replace("_", "-")
-        kind, is_bool = _parse_type(hints[f.name])
-        default = getattr(PRESETS["tiny"], f.name)
-        help_text = f"{f.metadata['help']} (tiny: {default})"
-        if is_bool:
-            group.add_argument(
-                flag, dest=f.name, action=argparse.BooleanOptionalAction, default=argparse.SUPPRESS, help=help_text
-            )
-        else:
-            group.add_argument(
-                flag, dest=f.name, type=kind, default=argparse.SUPPRESS, metavar=f.name.upper(), help=help_text
-            )
+    add_config_flags(group, TrainConfig, PRESETS["tiny"], label="tiny", skip=("preset",))
 
 
 def add_parser(sub: Any) -> None:
@@ -69,8 +44,9 @@ def config_from(args: argparse.Namespace) -> TrainConfig:
     """
     from csgpt.train import preset
 
-    names = {f.name for f in fields(TrainConfig)} - {"preset"}
-    config = preset(args.preset, **{k: v for k, v in vars(args).items() if k in names})
+    given = given_fields(args, TrainConfig)
+    given.pop("preset", None)
+    config = preset(args.preset, **given)
     config.check()
     return config
 

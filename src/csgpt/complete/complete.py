@@ -6,18 +6,20 @@ is written again in the script format before it becomes the prompt, so the promp
 a model saw in training, whatever numbering the user's script had; the completion refers to the
 surfaces by the names of :attr:`Completion.input_script`. The settings and then the input are
 checked before the model is loaded (:mod:`csgpt.complete.inputs`): an input that is not a valid
-part is refused, since nothing sound can be built on it.
+part is refused, since nothing sound can be built on it. The decoding settings are one
+:class:`~csgpt.complete.settings.DecodingConfig`; its time limit starts once the model is loaded,
+and when it is reached the search stops and the most likely candidate that passed so far wins.
 """
 
 from __future__ import annotations
 
-import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from csgpt.complete.budget import Deadline, Progress, ProgressCallback
 from csgpt.complete.grammar import GrammarLimits
 from csgpt.complete.inputs import (
     STEP_SUFFIXES,
@@ -28,7 +30,8 @@ from csgpt.complete.inputs import (
     source_name,
 )
 from csgpt.complete.model import LoadedModel, load_model
-from csgpt.complete.sampling import Sample, sample_completions
+from csgpt.complete.sampling import Sample, decoding_threads, sample_completions
+from csgpt.complete.settings import DecodingConfig
 from csgpt.complete.stepwise import grow_candidates
 from csgpt.complete.verdict import CHECKS, Verdict, judge
 from csgpt.csg.cells import Cell
@@ -36,7 +39,7 @@ from csgpt.csg.surfaces import Surface
 from csgpt.errors import CsgptError
 from csgpt.script import Script
 
-__all__ = ["STEP_SUFFIXES", "Candidate", "Completion", "complete", "read_input"]
+__all__ = ["STEP_SUFFIXES", "Candidate", "Completion", "DecodingConfig", "complete", "read_input"]
 
 DEFAULT_LIMITS = GrammarLimits()
 FAILURES = {
@@ -60,6 +63,9 @@ class Candidate:
         verdict: the checks' findings.
         redraws: how many of its cells were rejected as they were written and drawn again.
         unjudged: how many of those the checks could not judge (the CAD kernel failed on them).
+        cut_short: whether it ends after its last sound cell without the model writing the end
+            (it stopped growing: time was up, its redraws or its room ran out); its
+            ``log_prob`` then lacks the end marker's.
     """
 
     text: str
@@ -68,6 +74,7 @@ class Candidate:
     verdict: Verdict
     redraws: int = 0
     unjudged: int = 0
+    cut_short: bool = False
 
     @property
     def passed(self) -> bool:
@@ -97,6 +104,7 @@ class Completion:
         settings: the decoding settings and the model folder.
         timings: seconds of each stage (``sampling``, with the checks of each cell as it is
             written; ``checks``, those of the whole candidates).
+        timed_out: whether the time limit stopped the search before every candidate was done.
     """
 
     input: Script
@@ -108,6 +116,7 @@ class Completion:
     seconds: float
     settings: dict[str, Any] = field(default_factory=dict)
     timings: dict[str, float] = field(default_factory=dict)
+    timed_out: bool = False
 
     @property
     def reuse_names(self) -> tuple[str, ...]:
@@ -170,7 +179,14 @@ class Completion:
         listed = ", ".join(f"{FAILURES[k]} ({v} of {n})" for k, v in counts.items() if v)
         likely = self.most_likely
         example = f"; the most likely: {'; '.join(likely.problems)}" if likely is not None else ""
-        return f"none of the {n} candidates passed the checks: {listed}{example}"
+        late = ""
+        if self.timed_out:
+            limit = self.settings.get("time_limit")
+            late = (
+                f"the time limit ({limit:g} s) was reached before any candidate passed; "
+                "give more time (--time-limit) or fewer candidates; "
+            )
+        return f"{late}none of the {n} candidates passed the checks: {listed}{example}"
 
 
 def _judged(text: str, context: Script, reuse: tuple[Surface, ...], stopped: str | None) -> Verdict:
@@ -180,40 +196,17 @@ def _judged(text: str, context: Script, reuse: tuple[Surface, ...], stopped: str
     return judge(text, context, reuse)
 
 
-def _check_settings(num_candidates: int, temperature: float, max_new_tokens: int, redraws: int) -> None:
-    """Refuse settings that cannot sample, naming each one that is wrong (and its flag).
-
-    Raises:
-        CsgptError: one or more settings are out of range.
-    """
-    problems = []
-    if num_candidates < 1:
-        problems.append(f"num_candidates (--num-candidates) must be at least 1, not {num_candidates}")
-    if not (math.isfinite(temperature) and temperature >= 0):
-        problems.append(f"temperature (--temperature) must be 0 or more, not {temperature}")
-    if max_new_tokens < 1:
-        problems.append(f"max_new_tokens (--max-new-tokens) must be at least 1, not {max_new_tokens}")
-    if redraws < 0:
-        problems.append(f"redraws (--redraws) must not be negative, not {redraws}")
-    if problems:
-        raise CsgptError("; ".join(problems))
-
-
 def complete(
     source: Script | str | Path,
     reuse: Sequence[str] | None = None,
     text: str | None = None,
     model: LoadedModel | str | Path | None = None,
+    config: DecodingConfig | None = None,
     *,
-    num_candidates: int = 8,
-    temperature: float = 0.8,
-    max_new_tokens: int = 768,
-    seed: int = 0,
     constrained: bool = True,
-    stepwise: bool = True,
-    redraws: int = 48,
     limits: GrammarLimits = DEFAULT_LIMITS,
-    progress: Callable[[str], None] | None = None,
+    progress: ProgressCallback | None = None,
+    **settings: Any,
 ) -> Completion:
     """Complete a partial part at the surfaces ``reuse``, optionally steered by ``text``.
 
@@ -223,94 +216,146 @@ def complete(
         text: what the completion should be ("boss on top"); None or blank for none.
         model: a loaded model, a model folder, or None for the default model (the text one when
             a text is given).
-        num_candidates: candidates sampled in one batch.
-        temperature: sampling temperature; 0 samples one greedy candidate.
-        max_new_tokens: the most tokens per candidate.
-        seed: seed of the sampling: the same seed, input and model give the same candidates.
+        config: the decoding settings (:class:`DecodingConfig`: candidates, temperature, tokens,
+            seed, redraws, time limit, threads, stepwise); None for the defaults.
         constrained: decode under the script grammar (False only to measure what it buys).
-        stepwise: check each cell as it is written and draw a rejected one again, and let no
-            candidate end before it uses every reuse surface (:mod:`csgpt.complete.stepwise`);
-            False: whole candidates, checked when they end, as the paper samples.
-        redraws: with ``stepwise``, how many rejected cells a candidate may draw again.
         limits: the grammar's bounds on one completion.
-        progress: called with a short line at each stage.
+        progress: called with a :class:`~csgpt.complete.budget.Progress` at each stage, and
+            while sampling about twice a second with the candidates, their cells and the time left.
+        **settings: fields of :class:`DecodingConfig` to replace (``num_candidates=4``, ``time_limit=10``).
+
+    Returns:
+        The completion; when the time limit stops the search, the most likely candidate that
+        passed so far is its best (``timed_out`` says so), and :meth:`Completion.why_none`
+        says why there is none.
 
     Raises:
-        CsgptError: settings out of range; bad input (unreadable script, undefined reuse surface,
-            STEP that does not convert, cells unbounded, empty or overlapping); a missing or
-            incompatible model, or a prompt too long for the model.
+        CsgptError: settings out of range (every one at once); bad input (unreadable script,
+            undefined reuse surface, STEP that does not convert, cells unbounded, empty or
+            overlapping); a missing or incompatible model, or a prompt too long for the model.
     """
-    from csgpt.train.prompts import encode_prompt
-
-    _check_settings(num_candidates, temperature, max_new_tokens, redraws)
+    decoding = (config or DecodingConfig()).with_changes(**settings)
+    decoding.check()
     say = progress or (lambda _: None)
     text = (text or "").strip() or None
-    say("reading the input")
+    say(Progress("reading the input"))
     name = source_name(source)
     script = read_input(source)
     surfaces = reuse_surfaces(script, reuse)
     prompted, input_script = prompted_input(script, surfaces, name)
     surfaces = tuple(s for s in prompted.reuse)
-    say("checking the input")
+    say(Progress("checking the input"))
     check_input(prompted.cells, name)
-    say("loading the model")
+    say(Progress("loading the model"))
     loaded = model if isinstance(model, LoadedModel) else load_model(model, with_text=text is not None)
     if text is not None and not loaded.with_text:
         raise CsgptError(
             f"the model {loaded.folder} was trained without texts: leave out the text, or use a text model"
         )
     start = time.perf_counter()
+    deadline = Deadline(decoding.time_limit)
+    with decoding_threads(decoding.threads):
+        samples = _sample(loaded, input_script, text, prompted, surfaces, decoding, constrained, limits, deadline, say)
+    timed_out = deadline.expired
+    say(Progress("checking the candidates", seconds_left=deadline.left, time_limit=deadline.seconds))
+    checking = time.perf_counter()
+    candidates = _check_candidates(samples, prompted, surfaces, deadline)
+    timings = {"sampling": checking - start, "checks": time.perf_counter() - checking}
+    passed = [c for c in candidates if c.passed]
+    best = max(passed, key=lambda c: c.log_prob) if passed else None
+    return Completion(
+        prompted,
+        input_script,
+        surfaces,
+        text,
+        tuple(candidates),
+        best,
+        time.perf_counter() - start,
+        {"model": str(loaded.folder), **decoding.to_dict(), "constrained": constrained},
+        timings,
+        timed_out,
+    )
+
+
+# Each candidate, why it stopped unfinished (None: it is whole), its cells drawn again, how many of
+# those the checks could not judge, and whether it ends after its last sound cell without its end.
+_Sampled = tuple[Sample, str | None, int, int, bool]
+
+
+def _sample(
+    loaded: LoadedModel,
+    input_script: str,
+    text: str | None,
+    prompted: Script,
+    surfaces: tuple[Surface, ...],
+    decoding: DecodingConfig,
+    constrained: bool,
+    limits: GrammarLimits,
+    deadline: Deadline,
+    say: ProgressCallback,
+) -> list[_Sampled]:
+    """Sample the candidates: grown cell by cell (``decoding.stepwise``) or whole, until done or time is up."""
+    from csgpt.train.prompts import encode_prompt
+
     prompt_ids = encode_prompt(loaded.tokenizer, input_script, text)
     grammar = loaded.grammar(len(prompted.names), len(prompted.cells), limits) if constrained else None
-    say(f"sampling {1 if temperature == 0 else num_candidates} candidates")
-    # Each candidate, why it stopped unfinished (None: it is whole), its cells drawn again, and
-    # how many of those the checks could not judge.
-    samples: list[tuple[Sample, str | None, int, int]]
-    if stepwise:
+    count = 1 if decoding.temperature == 0 else decoding.num_candidates
+    say(Progress("sampling", candidates=count, seconds_left=deadline.left, time_limit=deadline.seconds))
+    if decoding.stepwise:
         grown = grow_candidates(
             loaded,
             prompt_ids,
             prompted,
             surfaces,
-            num=num_candidates,
-            temperature=temperature,
-            max_new_tokens=max_new_tokens,
-            seed=seed,
+            num=decoding.num_candidates,
+            temperature=decoding.temperature,
+            max_new_tokens=decoding.max_new_tokens,
+            seed=decoding.seed,
             grammar=grammar,
-            redraws=redraws,
+            redraws=decoding.redraws,
+            deadline=deadline,
             progress=say,
         )
-        samples = [(g.sample, None if g.whole else g.gave_up, g.redraws, g.unjudged) for g in grown]
-    else:
-        sampled = sample_completions(
-            loaded,
-            prompt_ids,
-            num=num_candidates,
-            temperature=temperature,
-            max_new_tokens=max_new_tokens,
-            seed=seed,
-            grammar=grammar,
-        )
-        samples = [(s, None if s.finished else "it did not end within the token limit", 0, 0) for s in sampled]
-    say("checking the candidates")
-    checking = time.perf_counter()
-    candidates = [
-        Candidate(s.text, s.log_prob, s.tokens, _judged(s.text, prompted, surfaces, stopped), drawn_again, unjudged)
-        for s, stopped, drawn_again, unjudged in samples
-    ]
-    timings = {"sampling": checking - start, "checks": time.perf_counter() - checking}
-    passed = [c for c in candidates if c.passed]
-    best = max(passed, key=lambda c: c.log_prob) if passed else None
-    settings = {
-        "model": str(loaded.folder),
-        "num_candidates": num_candidates,
-        "temperature": temperature,
-        "max_new_tokens": max_new_tokens,
-        "seed": seed,
-        "constrained": constrained,
-        "stepwise": stepwise,
-        "redraws": redraws,
-    }
-    return Completion(
-        prompted, input_script, surfaces, text, tuple(candidates), best, time.perf_counter() - start, settings, timings
+        return [(g.sample, None if g.whole else g.gave_up, g.redraws, g.unjudged, g.cut_short) for g in grown]
+
+    def tick() -> None:
+        say(Progress("sampling whole", candidates=count, seconds_left=deadline.left, time_limit=deadline.seconds))
+
+    sampled = sample_completions(
+        loaded,
+        prompt_ids,
+        num=decoding.num_candidates,
+        temperature=decoding.temperature,
+        max_new_tokens=decoding.max_new_tokens,
+        seed=decoding.seed,
+        grammar=grammar,
+        deadline=deadline,
+        tick=tick,
     )
+    limit = f"the time limit of {deadline.seconds:g} s was reached before it ended"
+    return [
+        (s, None if s.finished else limit if s.late else "it did not end within the token limit", 0, 0, False)
+        for s in sampled
+    ]
+
+
+def _check_candidates(
+    samples: Sequence[_Sampled], context: Script, reuse: tuple[Surface, ...], deadline: Deadline
+) -> list[Candidate]:
+    """Check the candidates, the whole ones first and the most likely of those first.
+
+    Past the deadline, once one has passed, the others are left unchecked (they fail, saying so):
+    a candidate grown cell by cell that ended has passed every check of its cells already.
+    """
+    order = sorted(range(len(samples)), key=lambda i: (samples[i][1] is not None, -samples[i][0].log_prob))
+    verdicts: dict[int, Verdict] = {}
+    for i in order:
+        sample, stopped, *_ = samples[i]
+        if deadline.expired and any(v.passed for v in verdicts.values()) and stopped is None:
+            verdicts[i] = Verdict(None, {"parses": False}, ("not checked: the time limit was reached",))
+        else:
+            verdicts[i] = _judged(sample.text, context, reuse, stopped)
+    return [
+        Candidate(s.text, s.log_prob, s.tokens, verdicts[i], drawn_again, unjudged, cut_short)
+        for i, (s, _, drawn_again, unjudged, cut_short) in enumerate(samples)
+    ]

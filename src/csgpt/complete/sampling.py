@@ -3,7 +3,9 @@
 A batch row may continue a prefix of an earlier sample (the completion so far, as token ids):
 its grammar matcher is first advanced over the prefix, so the row goes on exactly where the
 prefix stopped. A row may be stopped after the next cell line it writes (to check that cell
-before going on), and kept from ending (while its cells leave a reuse surface unused).
+before going on, and after at most so many tokens of it), and kept from ending (while its cells
+leave a reuse surface unused). A deadline is looked at after every decoding step: once it has
+passed, every row stops where it stands and comes back marked late.
 Every token's log-probability is taken from the model's raw logits (before
 temperature and grammar mask), so candidates compare by how likely the model itself finds them,
 whatever the decoding settings.
@@ -12,14 +14,20 @@ whatever the decoding settings.
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable, Sequence
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
+from csgpt.complete.budget import Deadline
 from csgpt.complete.model import LoadedModel
 from csgpt.errors import CsgptError
 
-__all__ = ["FREE", "NOT_YET", "NOW", "CellGuard", "Sample", "sample_completions"]
+__all__ = ["FREE", "NOT_YET", "NOW", "CellGuard", "Sample", "decoding_threads", "sample_completions"]
+
+TICK_SECONDS = 0.5
+"""How often, at most, the decoding calls its ``tick`` (progress, and the chance to cancel)."""
 
 # generate() draws from torch's global generator: one sampling at a time keeps --seed meaningful.
 _SAMPLING = threading.Lock()
@@ -36,6 +44,8 @@ class Sample:
         end_log_prob: that of the end marker, when it ended.
         finished: whether it ended with the end marker within the token limit.
         dead: whether a guard stopped it in a cell that could no longer become sound.
+        late: whether the deadline stopped it before it ended or finished its step.
+        long: whether its step ran past the most tokens a step may have, without a cell line.
     """
 
     ids: tuple[int, ...]
@@ -44,6 +54,8 @@ class Sample:
     end_log_prob: float
     finished: bool
     dead: bool = False
+    late: bool = False
+    long: bool = False
 
     @property
     def text(self) -> str:
@@ -93,16 +105,20 @@ class _Lines:
 class _Steps:
     """A stopping criterion that follows each row's text and stops the row after its first cell line.
 
-    With a guard it also stops a row the guard found dead.
+    With a guard it also stops a row the guard found dead; with ``max_tokens``, a row whose step
+    has that many tokens and no cell line yet (it is marked long); and a row that has written
+    its own ``room`` (what its prefix leaves of the token limit).
     """
 
-    def __init__(self, tokenizer: Any, rows: int) -> None:
-        self.tokenizer = tokenizer
+    def __init__(self, tokenizer: Any, rows: int, max_tokens: int | None = None, room: Sequence[int] = ()) -> None:
+        self.tokenizer, self.max_tokens = tokenizer, max_tokens
+        self.room = list(room)
         self.lines = [_Lines() for _ in range(rows)]
         self.text = [""] * rows
         self.length = [0] * rows  # tokens written up to the stop
         self.stopped = [False] * rows
         self.dead = [False] * rows
+        self.long = [False] * rows
 
     def __call__(self, input_ids: Any, scores: Any, **kwargs: Any) -> Any:
         import torch
@@ -112,11 +128,52 @@ class _Steps:
                 piece = self.tokenizer.decode([int(input_ids[i, -1])], skip_special_tokens=False)
                 self.text[i] += piece
                 self.length[i] += 1
-                self.stopped[i] = lines.cell_ended(piece) or self.dead[i]
+                ended = lines.cell_ended(piece)
+                self.long[i] = not ended and self.max_tokens is not None and self.length[i] >= self.max_tokens
+                full = bool(self.room) and self.length[i] >= self.room[i]
+                self.stopped[i] = ended or self.dead[i] or self.long[i] or full
         return torch.tensor(self.stopped, dtype=torch.bool, device=input_ids.device)
 
     def in_cell(self, row: int) -> bool:
         return not self.stopped[row] and self.lines[row].in_cell and not self.lines[row].at_start
+
+
+class _Clock:
+    """A stopping criterion that stops every row once the deadline has passed, and ticks now and then."""
+
+    def __init__(self, deadline: Deadline | None, tick: Callable[[], None] | None) -> None:
+        self.deadline, self.tick = deadline, tick
+        self.fired = False
+        self.last_tick = time.monotonic()
+
+    def __call__(self, input_ids: Any, scores: Any, **kwargs: Any) -> Any:
+        import torch
+
+        if self.tick is not None and time.monotonic() - self.last_tick >= TICK_SECONDS:
+            self.last_tick = time.monotonic()
+            self.tick()
+        self.fired = self.fired or (self.deadline is not None and self.deadline.expired)
+        return torch.full((input_ids.shape[0],), self.fired, dtype=torch.bool, device=input_ids.device)
+
+
+@contextmanager
+def decoding_threads(threads: int) -> Iterator[None]:
+    """Let torch use ``threads`` CPU threads inside the block (0: leave torch's setting), then restore it.
+
+    Torch's default is one thread per core; where other work shares the cores those threads wait
+    on one another at every small matrix product, and a small model decodes many times slower.
+    """
+    import torch
+
+    if threads < 1:
+        yield
+        return
+    before = torch.get_num_threads()
+    torch.set_num_threads(threads)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
 
 
 class _Masks:
@@ -134,12 +191,14 @@ class _Masks:
         endings: Sequence[str],
         steps: _Steps | None,
         guard: CellGuard | None,
+        deadline: Deadline | None = None,
     ) -> None:
         import xgrammar
 
         self.matchers = matchers
         self.bitmask = xgrammar.allocate_token_bitmask(len(endings), vocab_size) if matchers else None
         self.eos, self.endings, self.steps, self.guard = eos, list(endings), steps, guard
+        self.deadline = deadline
         self.started = False
 
     def __call__(self, input_ids: Any, scores: Any) -> Any:
@@ -169,6 +228,8 @@ class _Masks:
     def _guard_cell(self, row: int, scores: Any) -> None:
         steps = self.steps
         if self.guard is None or steps is None or not steps.in_cell(row):
+            return
+        if self.deadline is not None and self.deadline.expired:  # every row stops after this token
             return
         forbid = list(self.guard(row, steps.text[row]))
         if forbid:
@@ -219,6 +280,9 @@ def sample_completions(
     stop_after_cell: bool = False,
     endings: Sequence[str] | None = None,
     guard: CellGuard | None = None,
+    max_step_tokens: int | None = None,
+    deadline: Deadline | None = None,
+    tick: Callable[[], None] | None = None,
 ) -> list[Sample]:
     """Sample completions of one prompt, from scratch or continuing prefixes.
 
@@ -240,6 +304,12 @@ def sample_completions(
             :data:`NOW` (only the end marker is allowed, where the grammar allows it).
         guard: with ``stop_after_cell``, asked before each token of a cell line (see
             :data:`CellGuard`); a dead row comes back cut where it stopped.
+        max_step_tokens: with ``stop_after_cell``, stop a row after this many tokens without a
+            cell line (it comes back marked :attr:`Sample.long`).
+        deadline: once it has passed, every row stops after its current token (and comes back
+            marked :attr:`Sample.late` unless it had ended or stopped before).
+        tick: called about every :data:`TICK_SECONDS` while decoding (to report progress; an
+            exception it raises, such as a cancellation, ends the sampling).
 
     Raises:
         CsgptError: the prompt leaves no room in the model's context, or bad settings.
@@ -251,7 +321,9 @@ def sample_completions(
     greedy = temperature == 0
     rows = list(prefixes) if prefixes else [Sample((), (), (), 0.0, False)] * (1 if greedy else num)
     longest = max(len(r.ids) for r in rows)
-    room = min(max_new_tokens - longest, loaded.context_length - len(prompt_ids) - longest)
+    # Each row may write what its own prefix leaves of max_new_tokens (the steps stop it there);
+    # the batch, left-padded to the longest prefix, must fit the model's context.
+    room = min(max_new_tokens - min(len(r.ids) for r in rows), loaded.context_length - len(prompt_ids) - longest)
     if room < 1:
         if prefixes:
             return list(prefixes)  # nothing left to write: the prefixes stay unfinished
@@ -278,15 +350,16 @@ def sample_completions(
     }
     if not greedy:
         settings.update(temperature=temperature, top_k=0, top_p=1.0)
-    steps = _Steps(tokenizer, len(rows)) if stop_after_cell else None
-    if steps is not None:
-        settings["stopping_criteria"] = [steps]
+    rooms = [max_new_tokens - len(r.ids) for r in rows]
+    steps = _Steps(tokenizer, len(rows), max_step_tokens, rooms) if stop_after_cell else None
+    clock = _Clock(deadline, tick)
+    settings["stopping_criteria"] = [clock] if steps is None else [steps, clock]
     endings = list(endings) if endings is not None else [FREE] * len(rows)
     if len(endings) != len(rows) or not set(endings) <= {FREE, NOT_YET, NOW}:
         raise CsgptError(f"give one of {FREE!r}, {NOT_YET!r}, {NOW!r} per row as its ending")
     if grammar is not None or set(endings) != {FREE} or (guard is not None and steps is not None):
         matchers = _matchers(grammar, rows) if grammar is not None else None
-        masks = _Masks(matchers, loaded.model.config.vocab_size, eos, endings, steps, guard)
+        masks = _Masks(matchers, loaded.model.config.vocab_size, eos, endings, steps, guard, deadline)
         settings["logits_processor"] = [masks]
     with _SAMPLING, torch.inference_mode():
         torch.manual_seed(seed)
@@ -300,6 +373,7 @@ def sample_completions(
             row = row[: steps.length[i]]
         end = row.index(eos) if eos in row else None
         kept = row if end is None else row[:end]
+        stopped = steps is not None and steps.stopped[i]
         samples.append(
             Sample(
                 r.ids + tuple(kept),
@@ -307,7 +381,9 @@ def sample_completions(
                 r.log_probs + tuple(lp[: len(kept)]),
                 lp[end] if end is not None else 0.0,
                 end is not None,
-                steps is not None and steps.dead[i],
+                stopped and steps is not None and steps.dead[i],
+                clock.fired and end is None and not stopped,
+                stopped and steps is not None and steps.long[i],
             )
         )
     return samples

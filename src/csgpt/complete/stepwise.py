@@ -13,13 +13,28 @@ check by construction; one that used up its redraws comes back as written up to 
 rejected cell, one that used up its tokens as far as it got. A cell that the checks cannot judge
 (the CAD kernel fails on it) is rejected like an unsound one, and counted apart; it never ends
 the run.
+
+The search has a time limit (:class:`~csgpt.complete.budget.Deadline`), and spends it so:
+
+* a round lasts as long as its slowest candidate, so a step that runs past :data:`STEP_TOKENS`
+  tokens without a cell line (surface after surface) is stopped and drawn again;
+* a candidate stuck again after going back goes back further: one cell more each time, until
+  it has placed more cells than ever before;
+* a candidate left without room for another cell within the token limit stops at once (it ends,
+  when its cells may end);
+* a candidate that gives up, or is stopped by the time limit, whose cells so far use every reuse
+  surface comes back ending after its last sound cell: a whole completion that passed every check;
+* the deadline is looked at after every decoding step, and once it has passed every candidate
+  stops where it stands (see :func:`grow_candidates`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import partial
 
+from csgpt.complete.budget import Deadline, Progress, ProgressCallback
 from csgpt.complete.guard import CellTokens, ReferenceGuard
 from csgpt.complete.model import LoadedModel
 from csgpt.complete.sampling import FREE, NOT_YET, NOW, Sample, sample_completions
@@ -33,6 +48,9 @@ __all__ = ["Grown", "grow_candidates"]
 
 ROUND_SEED_STEP = 7919  # each round's seed: seed + step * round
 STUCK = 4  # steps rejected one after the other before a candidate ends (if it may) or goes back a cell
+STEP_TOKENS = 256
+"""The most tokens of one step (its new surfaces and its cell line): above every step of the
+bundled example parts (207 at most, the chamfered block's first cell, with its tilted planes)."""
 
 
 @dataclass
@@ -50,6 +68,10 @@ class Grown:
         earlier: the states it had before each of its cells, to go back to.
         end_allowed: whether its cells use every reuse surface, so that it may end.
         end_now: whether its next step is its end.
+        backs: how many times it has gone back since it last placed more cells than ever before.
+        most_cells: the most cells it has had.
+        cut_short: whether it comes back ending after its last sound cell, the end not written
+            by the model (it gave up, ran out of time or of room, with every reuse surface used).
     """
 
     sample: Sample
@@ -61,6 +83,9 @@ class Grown:
     earlier: list[tuple[Sample, tuple[Cell, ...]]] = field(default_factory=list)
     end_allowed: bool = False
     end_now: bool = False
+    backs: int = 0
+    most_cells: int = 0
+    cut_short: bool = False
 
     @property
     def growing(self) -> bool:
@@ -71,12 +96,32 @@ class Grown:
         """Whether its text is a whole completion: ended by the model, or stopped after a cell line."""
         return self.sample.finished or _ends_with_cell(self.sample.text)
 
+    @property
+    def step_tokens(self) -> tuple[int, ...]:
+        """The tokens of each of its accepted steps."""
+        lengths = [len(s.ids) for s, _ in self.earlier] + [len(self.sample.ids)]
+        return tuple(b - a for a, b in zip(lengths, lengths[1:]) if b > a)
+
+    @property
+    def may_stop_here(self) -> bool:
+        """Whether its text so far is a whole completion that passed every check.
+
+        It is when it ends with a cell line, and its cells, each sound, use every reuse surface.
+        """
+        return bool(self.cells) and self.end_allowed and _ends_with_cell(self.sample.text)
+
     def accept(self, sample: Sample, cells: tuple[Cell, ...]) -> None:
         self.earlier.append((self.sample, self.cells))
         self.sample, self.cells, self.misses = sample, cells, 0
+        if len(cells) > self.most_cells:
+            self.most_cells, self.backs = len(cells), 0
 
     def reject(self, sample: Sample, problem: str, redraws: int, done: bool) -> None:
-        """Count a rejected step; give up past ``redraws`` (or when ``done``); when stuck, end or go back a cell."""
+        """Count a rejected step; give up past ``redraws`` (or when ``done``); when stuck, end or go back.
+
+        Each time it is stuck again before it has placed more cells than ever, it goes back one
+        cell further.
+        """
         self.redraws += 1
         self.misses += 1
         if self.redraws > redraws or done:
@@ -85,12 +130,26 @@ class Grown:
                 if self.redraws > redraws
                 else " (it drew no more: another candidate had ended, or decoding is greedy)"
             )
-            self.gave_up, self.sample = f"{self.redraws} cells rejected, the last because {problem}{why}", sample
+            self.stop(f"{self.redraws} cells rejected, the last because {problem}{why}", sample)
         elif self.misses >= STUCK and self.cells and self.end_allowed:
             self.end_now = True
         elif self.misses >= STUCK and self.earlier:
-            self.sample, self.cells = self.earlier.pop()
+            self.backs += 1
+            for _ in range(min(self.backs, len(self.earlier))):
+                self.sample, self.cells = self.earlier.pop()
             self.misses = 0
+
+    def stop(self, why: str, sample: Sample | None = None) -> None:
+        """Stop growing: at its last sound cell when its cells may end there, else as ``sample`` shows.
+
+        Without ``sample`` it stays as it stands.
+        """
+        if self.may_stop_here:
+            self.gave_up, self.cut_short = f"{why}; it ends after its last sound cell", True
+        else:
+            self.gave_up = why
+            if sample is not None:
+                self.sample = sample
 
 
 @dataclass(frozen=True)
@@ -136,9 +195,10 @@ def grow_candidates(
     seed: int,
     grammar: object | None,
     redraws: int,
-    progress: Callable[[str], None] | None = None,
+    deadline: Deadline | None = None,
+    progress: ProgressCallback | None = None,
 ) -> list[Grown]:
-    """Grow ``num`` candidates (one, greedy, at temperature 0) cell by cell.
+    """Grow ``num`` candidates (one, greedy, at temperature 0) cell by cell, until each ends or stops, or time is up.
 
     Args:
         loaded: the model.
@@ -151,20 +211,39 @@ def grow_candidates(
         seed: seed of the sampling.
         grammar: a compiled grammar, or None.
         redraws: how many rejected steps a candidate may draw again before it gives up.
-        progress: called with a short line each round.
+        deadline: when time is up; then every candidate still growing stops (at its last sound
+            cell when its cells may end there, see :meth:`Grown.stop`).
+        progress: called at each round and about twice a second while decoding.
     """
     say = progress or (lambda _: None)
     tokens = CellTokens(loaded.tokenizer)
     rows = [Grown(Sample((), (), (), 0.0, False)) for _ in range(1 if temperature == 0 else num)]
     round = 0
-    while any(r.growing for r in rows):
-        growing = [rows[i] for i, r in enumerate(rows) if r.growing]
-        say(f"round {round + 1}: {len(growing)} candidates growing")
+
+    def report(stage: str) -> None:
+        say(
+            Progress(
+                stage,
+                candidates=len(rows),
+                growing=sum(r.growing for r in rows),
+                ended=sum(r.sample.finished for r in rows),
+                cells=sum(len(r.cells) for r in rows),
+                seconds_left=deadline.left if deadline is not None else None,
+                time_limit=deadline.seconds if deadline is not None else None,
+            )
+        )
+
+    while any(r.growing for r in rows) and not (deadline is not None and deadline.expired):
+        for r in rows:
+            r.end_allowed = _uses_all(r.cells, reuse)
+        _stop_without_room(rows, max_new_tokens)
+        growing = [r for r in rows if r.growing]
+        if not growing:
+            break
+        report(f"round {round + 1}")
         guard = ReferenceGuard(
             tokens, context, [r.sample.text for r in growing], [context.cells + r.cells for r in growing]
         )
-        for r in growing:
-            r.end_allowed = _uses_all(r.cells, reuse)
         samples = sample_completions(
             loaded,
             prompt_ids,
@@ -177,17 +256,24 @@ def grow_candidates(
             stop_after_cell=True,
             endings=[NOW if r.end_now else FREE if r.end_allowed else NOT_YET for r in growing],
             guard=guard,
+            max_step_tokens=STEP_TOKENS,
+            deadline=deadline,
+            tick=partial(report, f"round {round + 1}"),
         )
         round += 1
         # Once one candidate has ended (and so passed), a rejected one gives up instead of drawing again.
         settled = temperature == 0 or any(r.sample.finished for r in rows)
         for row, sample in zip(growing, samples):
+            if sample.late:
+                continue  # time is up: it stays as it stood before this round
             if sample.finished:
                 row.sample = sample
             elif sample.dead:
                 row.reject(sample, "its cell could no longer become sound", redraws, settled)
+            elif sample.long:
+                row.reject(sample, f"it wrote {STEP_TOKENS} tokens without a cell line", redraws, settled)
             elif not _ends_with_cell(sample.text) or len(sample.ids) == len(row.sample.ids):
-                row.gave_up, row.sample = "it did not end within the token limit", sample
+                row.stop("it did not end within the token limit", sample)
             else:
                 problem, script = _step_problem(sample.text, context)
                 if problem is None and script is not None:
@@ -196,7 +282,28 @@ def grow_candidates(
                     if problem is not None and problem.unjudged:
                         row.unjudged += 1
                     row.reject(sample, problem.reason if problem else "it does not parse", redraws, settled)
+    for row in rows:
+        if row.growing:
+            row.end_allowed = _uses_all(row.cells, reuse)
+            row.stop(f"the time limit of {deadline.seconds:g} s was reached" if deadline else "it was stopped")
     return rows
+
+
+def _stop_without_room(rows: Sequence[Grown], max_new_tokens: int) -> None:
+    """Stop the candidates that have no room left for another step within ``max_new_tokens``.
+
+    The room a step needs is taken from the shortest step any candidate has made.
+    """
+    steps = [n for r in rows for n in r.step_tokens]
+    if not steps:
+        return
+    shortest = min(steps)
+    for r in rows:
+        if r.growing and not r.end_now and max_new_tokens - len(r.sample.ids) < shortest:
+            if r.cells and r.end_allowed:
+                r.end_now = True  # the end marker needs one token
+            else:
+                r.stop(f"no room was left for another cell within {max_new_tokens} tokens")
 
 
 def _ends_with_cell(text: str) -> bool:

@@ -4,11 +4,14 @@ The API, all JSON unless a file is downloaded:
 
 * ``GET /api/health``: whether the server is up, the model loaded, whether a request may carry a
   text, and how many jobs wait;
+* ``GET /api/settings``: the decoding settings a completion gets unless it asks for others, their
+  help, and the most a request may ask for (the page's fields start from these);
 * ``GET /api/examples``: the bundled example parts;
 * ``POST /api/parts/example`` ``{"name", "cells"}``, ``POST /api/parts/script`` ``{"text", "name"}``
   and ``POST /api/parts/upload`` (a multipart ``file``: a script or a STEP file): open a part;
   each answers 202 with a job whose result is the part's canonical script and its meshes;
-* ``POST /api/complete`` ``{"script", "reuse", "text", ...}``: complete a part; 202 with a job
+* ``POST /api/complete`` ``{"script", "reuse", "text", ...}``: complete a part within its time
+  limit; 202 with a job whose stage says the candidates, their cells and the seconds left, and
   whose result is the completion, its checks and the meshes of input and completion;
 * ``GET /api/jobs/{id}``: a job's status, stage and place in the queue, and its result when done;
 * ``POST /api/jobs/{id}/cancel``: cancel a job (at once when queued, at its next stage when running);
@@ -41,11 +44,12 @@ from pydantic import BaseModel, Field
 from starlette.background import BackgroundTask
 from starlette.exceptions import HTTPException
 
+from csgpt.complete.settings import DecodingConfig
 from csgpt.errors import CsgptError, ScriptError
 from csgpt.script import Script, read_script
 from csgpt.serve import page
 from csgpt.serve.body_limit import BodyLimit
-from csgpt.serve.completion import Completer, CompletionOutcome, CompletionSettings
+from csgpt.serve.completion import Completer, CompletionOutcome
 from csgpt.serve.downloads import FORMATS, write_download
 from csgpt.serve.jobs import Job, JobQueue, QueueFull, Report
 from csgpt.serve.parts import (
@@ -78,6 +82,7 @@ class ServeOptions:
         completion: the sampling settings a request gets unless it asks for others.
         max_candidates: the most candidates a request may ask for.
         max_new_tokens: the most new tokens a request may ask for.
+        max_time_limit: the most seconds a request may ask for.
         keep_jobs: finished jobs (and their results) held in memory; the oldest go first.
         max_pending: jobs one lane may hold queued or running before it answers 503.
         hosts: Host names to answer to besides loopback names and the address the server listens
@@ -86,9 +91,10 @@ class ServeOptions:
     """
 
     limits: UploadLimits = field(default_factory=UploadLimits)
-    completion: CompletionSettings = field(default_factory=CompletionSettings)
+    completion: DecodingConfig = field(default_factory=DecodingConfig)
     max_candidates: int = 32
     max_new_tokens: int = 2048
+    max_time_limit: float = 600.0
     keep_jobs: int = 100
     max_pending: int = 64
     hosts: tuple[str, ...] = ()
@@ -114,6 +120,7 @@ class CompleteRequest(BaseModel):
     max_new_tokens: int | None = Field(default=None, ge=1)
     temperature: float | None = Field(default=None, gt=0.0, le=5.0)
     seed: int | None = Field(default=None, ge=0, lt=2**32)
+    time_limit: float | None = Field(default=None, gt=0.0, description="seconds the search may take")
 
 
 def _error(status: int, message: str) -> JSONResponse:
@@ -155,6 +162,8 @@ def _completion_result(outcome: CompletionOutcome, name: str, reuse: list[str], 
         "text": text,
         "cells": {"input": len(inputs), "output": len(added)},
         "model": outcome.model,
+        "timed_out": outcome.timed_out,
+        "seconds": outcome.seconds,
         "completion_script": outcome.completion_script,
         "full_script": outcome.full_script,
         "mesh": mesh_payload((*inputs, *added), names, len(inputs), colors),
@@ -250,6 +259,22 @@ def create_app(model: object | str | Path | None = None, options: ServeOptions |
             "model_loaded": completer.loaded,
             "accepts_text": accepts_text,
             "pending": {"part": jobs.pending("part"), "complete": jobs.pending("complete")},
+        }
+
+    @app.get("/api/settings")
+    def settings() -> dict[str, Any]:
+        described = DecodingConfig.describe()
+        for name, about in described.items():
+            about["default"] = getattr(options.completion, name)
+        return {
+            "decoding": described,
+            "limits": {
+                "num_candidates": options.max_candidates,
+                "max_new_tokens": options.max_new_tokens,
+                "time_limit": options.max_time_limit,
+                "text": MAX_TEXT,
+                "reuse": MAX_REUSE,
+            },
         }
 
     @app.get("/api/examples")
@@ -391,18 +416,21 @@ def _check_text(text: str | None) -> str | None:
     return one_line or None
 
 
-def _settings(request: CompleteRequest, options: ServeOptions) -> CompletionSettings:
-    d = options.completion
-    problems = []
-    if request.num_candidates is not None and request.num_candidates > options.max_candidates:
+def _settings(request: CompleteRequest, options: ServeOptions) -> DecodingConfig:
+    """The request's decoding settings: the server's, with what the request asks for; every problem at once."""
+    asked = {
+        name: getattr(request, name)
+        for name in ("num_candidates", "max_new_tokens", "temperature", "seed", "time_limit")
+        if getattr(request, name) is not None
+    }
+    config = options.completion.with_changes(**asked)
+    problems = config.problems(named=str)
+    if config.num_candidates > options.max_candidates:
         problems.append(f"num_candidates may be {options.max_candidates} at most")
-    if request.max_new_tokens is not None and request.max_new_tokens > options.max_new_tokens:
+    if config.max_new_tokens > options.max_new_tokens:
         problems.append(f"max_new_tokens may be {options.max_new_tokens} at most")
+    if config.time_limit > options.max_time_limit:
+        problems.append(f"time_limit may be {options.max_time_limit:g} s at most")
     if problems:
         raise CsgptError("bad request: " + "; ".join(problems))
-    return CompletionSettings(
-        num_candidates=request.num_candidates or d.num_candidates,
-        temperature=request.temperature or d.temperature,
-        max_new_tokens=request.max_new_tokens or d.max_new_tokens,
-        seed=d.seed if request.seed is None else request.seed,
-    )
+    return config

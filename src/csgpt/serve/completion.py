@@ -16,28 +16,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from csgpt.complete.settings import DecodingConfig
 from csgpt.errors import CsgptError
 from csgpt.script import Script
 from csgpt.serve.jobs import Report
 
-__all__ = ["CompletionOutcome", "CompletionSettings", "Completer", "ShippedModels"]
-
-
-@dataclass(frozen=True)
-class CompletionSettings:
-    """How a completion samples (the defaults are :func:`csgpt.complete.complete`'s).
-
-    Attributes:
-        num_candidates: candidates sampled; the most likely that passes every check wins.
-        temperature: sampling temperature.
-        max_new_tokens: most tokens per candidate.
-        seed: the random seed, so a request can be repeated.
-    """
-
-    num_candidates: int = 8
-    temperature: float = 0.8
-    max_new_tokens: int = 768
-    seed: int = 0
+__all__ = ["CompletionOutcome", "Completer", "ShippedModels"]
 
 
 @dataclass(frozen=True)
@@ -53,6 +37,8 @@ class CompletionOutcome:
         candidates: each candidate's log-probability, whether it passed, and its problems.
         why_none: why no candidate passed, when none did.
         model: the folder of the model that completed it.
+        timed_out: whether the time limit stopped the search.
+        seconds: how long the search took (sampling and checks).
     """
 
     input: Script
@@ -63,6 +49,8 @@ class CompletionOutcome:
     candidates: tuple[dict[str, Any], ...] = ()
     why_none: str | None = None
     model: str | None = None
+    timed_out: bool = False
+    seconds: float | None = None
 
     @property
     def passed(self) -> bool:
@@ -168,7 +156,7 @@ class Completer:
         script: Script | str,
         reuse: Sequence[str],
         text: str | None,
-        settings: CompletionSettings = CompletionSettings(),
+        settings: DecodingConfig = DecodingConfig(),  # noqa: B008 (a frozen value)
         report: Report | None = None,
     ) -> CompletionOutcome:
         """Complete a part at the surfaces named in ``reuse``, steered by ``text``.
@@ -178,20 +166,12 @@ class Completer:
                 message says why); a completion whose candidates all fail is not an error.
         """
 
-        def say(line: str) -> None:
+        def say(progress: Any) -> None:  # a csgpt.complete.budget.Progress: its line, and the time spent
             if report is not None:
-                report(line, None)
+                report(str(progress), progress.fraction)
 
         result = _api().complete(
-            script,
-            reuse=list(reuse),
-            text=text,
-            model=self._model_for(text),
-            num_candidates=settings.num_candidates,
-            temperature=settings.temperature,
-            max_new_tokens=settings.max_new_tokens,
-            seed=settings.seed,
-            progress=say,
+            script, reuse=list(reuse), text=text, model=self._model_for(text), config=settings, progress=say
         )
         self._used = True
         context = result.input  # read from input_script by the completion: its names are the script's
@@ -205,8 +185,10 @@ class Completer:
             }
             for c in result.candidates
         )
+        timed_out, seconds = bool(result.timed_out), round(float(result.seconds), 2)
         if result.best is None:
-            return CompletionOutcome(context, None, None, None, {}, candidates, result.why_none(), model)
+            why = result.why_none()
+            return CompletionOutcome(context, None, None, None, {}, candidates, why, model, timed_out, seconds)
         completion_text = result.completion_script()
         completion = result.best.script  # the candidate as the checks read it
         return CompletionOutcome(
@@ -217,6 +199,8 @@ class Completer:
             {str(k): bool(v) for k, v in result.checks.items()},
             candidates,
             model=model,
+            timed_out=timed_out,
+            seconds=seconds,
         )
 
 
