@@ -42,6 +42,11 @@ $(KICAD_STAMP):
 
 kicad: $(KICAD_STAMP)
 
+# The real-part source folders (MFCAD and ABC from ../shared/data, KiCad's models), one per source, under
+# build/real-parts/; resumable (see scripts/build_real_parts.py).
+real-parts: $(CONVERT_STAMP) $(KICAD_STAMP)
+	$(BIN)/python scripts/build_real_parts.py
+
 openmc-env:
 	bash scripts/make-openmc-env.sh
 
