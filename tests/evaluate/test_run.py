@@ -68,3 +68,19 @@ def test_bad_options_are_refused(data_dir, model_dir, tmp_path):  # noqa: F811
         evaluate(data_dir, tmp_path / "x", [("model", model_dir)], EvaluateOptions(limit=0), progress=False)
     with pytest.raises(CsgptError, match="no nope pairs"):
         evaluate(data_dir, tmp_path / "y", [("model", model_dir)], EvaluateOptions(split="nope"), progress=False)
+
+
+def test_every_bad_option_is_said_at_once_and_the_time_limit_holds_per_pair(data_dir, model_dir, tmp_path):  # noqa: F811
+    bad = EvaluateOptions(limit=0, num_candidates=0, time_limit=-1.0)
+    with pytest.raises(CsgptError) as info:
+        evaluate(data_dir, tmp_path / "x", [("model", model_dir)], bad, progress=False)
+    assert all(flag in str(info.value) for flag in ("--limit", "--num-candidates", "--time-limit"))
+    with pytest.raises(CsgptError, match="unknown decoding settings: candidates"):
+        EvaluateOptions(candidates=2)
+    out = tmp_path / "late"
+    options = EvaluateOptions(limit=2, num_candidates=2, time_limit=0.05)
+    evaluate(data_dir, out, [("model", model_dir)], options, progress=False)
+    records = [json.loads(line) for line in (out / RECORDS).read_text().splitlines()]
+    assert len(records) == 2 and all(r["timed_out"] and r["seconds"] < 0.05 + 1.0 for r in records)
+    run = json.loads((out / "run.json").read_text())
+    assert run["options"]["decoding"]["time_limit"] == 0.05

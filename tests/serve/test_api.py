@@ -334,3 +334,44 @@ def test_a_queued_and_a_running_completion_can_be_cancelled(client, held_complet
     assert client.get("/api/health").json()["pending"]["complete"] == 0
     assert client.post("/api/jobs/000000000000000000000000/cancel").status_code == 404
     assert client.post("/api/jobs/..%2f/cancel").status_code == 404
+
+
+def test_the_decoding_settings_are_served_for_the_page():
+    from csgpt.complete.settings import DecodingConfig
+
+    options = ServeOptions(completion=DecodingConfig(num_candidates=5, time_limit=30.0), max_time_limit=90.0)
+    with TestClient(create_app(model="/nonexistent/model", options=options)) as client:
+        settings = client.get("/api/settings").json()
+    decoding = settings["decoding"]
+    assert decoding["num_candidates"]["default"] == 5 and decoding["time_limit"]["default"] == 30.0
+    assert decoding["temperature"]["default"] == DecodingConfig().temperature
+    assert decoding["time_limit"]["flag"] == "--time-limit" and decoding["time_limit"]["help"]
+    assert settings["limits"]["time_limit"] == 90.0 and settings["limits"]["num_candidates"] == 32
+
+
+def test_a_request_completes_with_the_servers_settings_and_its_own(monkeypatch):
+    from csgpt.complete.settings import DecodingConfig
+    from csgpt.serve.completion import Completer
+    from tests.serve.conftest import known_outcome
+
+    seen = []
+
+    def complete(self, script, reuse, text, settings, report=None):
+        seen.append(settings)
+        return known_outcome(script, list(reuse), text)
+
+    monkeypatch.setattr(Completer, "complete", complete)
+    options = ServeOptions(completion=DecodingConfig(time_limit=30.0))
+    with TestClient(create_app(model="/nonexistent/model", options=options)) as client:
+        for extra in ({}, {"time_limit": 5, "num_candidates": 2}):
+            job = wait_job(
+                client, client.post("/api/complete", json={"script": plate(), "reuse": ["S6"], **extra}).json()
+            )
+            assert job["status"] == "done", job["error"]
+        too_long = client.post("/api/complete", json={"script": plate(), "reuse": ["S6"], "time_limit": 601})
+        both = client.post(
+            "/api/complete", json={"script": plate(), "reuse": ["S6"], "time_limit": 601, "num_candidates": 33}
+        )
+    assert seen == [DecodingConfig(time_limit=30.0), DecodingConfig(time_limit=5.0, num_candidates=2)]
+    assert too_long.status_code == 422 and "time_limit may be 600 s at most" in too_long.json()["error"]
+    assert "num_candidates may be 32 at most" in both.json()["error"] and "time_limit" in both.json()["error"]

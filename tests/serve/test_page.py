@@ -174,3 +174,35 @@ def test_a_running_completion_and_an_opening_part_can_be_cancelled(
         health = page.evaluate("fetch('/api/health').then((r) => r.json())")
         assert health["pending"] == {"part": 0, "complete": 0}
     assert browser.errors == []
+
+
+def test_the_sampling_fields_start_from_the_servers_settings_and_the_time_limit_is_sent(browser, serve, monkeypatch):
+    """The page writes no defaults of its own: it shows the server's, and sends what the fields hold."""
+    from csgpt.complete.settings import DecodingConfig
+    from csgpt.serve import ServeOptions
+    from csgpt.serve.completion import Completer
+    from tests.serve.conftest import known_outcome
+
+    seen = []
+
+    def complete(self, script, reuse, text, settings, report=None):
+        seen.append(settings)
+        report("round 1: 5 candidates, 5 growing, 0 cells accepted, 29 s left", 0.03)
+        return known_outcome(script, list(reuse), text)
+
+    monkeypatch.setattr(Completer, "complete", complete)
+    options = ServeOptions(completion=DecodingConfig(num_candidates=5, time_limit=30.0, seed=3))
+    page = browser.page
+    with serve(create_app(model="/nonexistent/model", options=options)) as url:
+        open_example(page, url, PART, KEEP)
+        fields = {f: page.input_value(f"#{f}") for f in ("num-candidates", "time-limit", "seed", "temperature")}
+        assert fields == {"num-candidates": "5", "time-limit": "30", "seed": "3", "temperature": "0.8"}
+        assert page.get_attribute("#time-limit", "max") == "600"
+        assert "seconds the search may take" in (page.get_attribute("#time-limit", "title") or "")
+        pick(page, PICKS)
+        page.click("#sampling summary")
+        page.fill("#time-limit", "12")
+        state = complete_on_page(page, 30_000)
+        assert state["errors"] == [] and state["result"]["passed"]
+    assert seen == [DecodingConfig(num_candidates=5, time_limit=12.0, seed=3)]
+    assert browser.errors == []

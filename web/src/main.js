@@ -54,6 +54,8 @@ function showProgress(job) {
   const known = typeof job.fraction === "number" && job.status === "running";
   fill.classList.toggle("known", known);
   fill.style.width = known ? `${Math.round(100 * job.fraction)}%` : "";
+  // A running completion's stage says its candidates, the cells they hold and the seconds left;
+  // its fraction is the share of its time limit spent.
   const waiting = job.status === "queued" && job.position > 0 ? `${job.position} ahead in the queue; ` : "";
   $("stage").textContent = `${waiting}${job.stage} (${job.seconds.toFixed(0)} s)`;
   $("cancel").disabled = job.stage === "cancelling";
@@ -247,6 +249,7 @@ $("complete").addEventListener("click", async () => {
         max_new_tokens: numberOf("max-new-tokens"),
         temperature: numberOf("temperature"),
         seed: numberOf("seed"),
+        time_limit: numberOf("time-limit"),
       },
     });
     state.completeJob = job.id;
@@ -276,8 +279,9 @@ function showResult(result, jobId) {
   const candidates = result.candidates.length;
   const passing = result.candidates.filter((c) => c.passed).length;
   if (result.passed) {
+    const late = result.timed_out ? ` The time limit stopped the search after ${result.seconds} s.` : "";
     $("summary").textContent =
-      `${result.cells.output} new cells (in colour); ${passing} of ${candidates} candidates passed every check.`;
+      `${result.cells.output} new cells (in colour); ${passing} of ${candidates} candidates passed every check.${late}`;
     viewer.showCompletion(result.mesh);
     viewer.setCompletionVisible($("show-completion").checked);
   } else {
@@ -337,7 +341,12 @@ function updateControls() {
 async function start() {
   renderPicked();
   try {
-    const [examples, health] = await Promise.all([request("/api/examples"), request("/api/health")]);
+    const [examples, health, settings] = await Promise.all([
+      request("/api/examples"),
+      request("/api/health"),
+      request("/api/settings"),
+    ]);
+    applySettings(settings);
     const select = $("example");
     for (const example of examples) {
       const option = document.createElement("option");
@@ -357,6 +366,19 @@ async function start() {
   }
 }
 
+// The sampling fields start from the server's decoding settings, with their help and limits.
+function applySettings(settings) {
+  for (const input of document.querySelectorAll("[data-setting]")) {
+    const about = settings.decoding[input.dataset.setting];
+    if (!about) continue;
+    input.value = about.default;
+    input.title = about.help;
+    const most = settings.limits[input.dataset.setting];
+    if (most !== undefined) input.max = most;
+  }
+  window.csgpt.settings = settings;
+}
+
 // A small hook for tests: where a surface shows on the screen, and what the page holds.
 window.csgpt = {
   ready: false,
@@ -364,6 +386,7 @@ window.csgpt = {
   result: null,
   errors: [],
   cancelled: 0, // jobs cancelled from the page
+  settings: null, // the decoding settings the server sent
   picked: () => [...state.picked],
   surfaceScreenPoint: (name) => viewer.screenPoint(name),
   visibleSurfaces: () => viewer.surfaces.map((s) => s.name).filter((n) => viewer.screenPoint(n) !== null),
