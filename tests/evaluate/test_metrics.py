@@ -189,25 +189,29 @@ def test_the_text_line_is_followed_when_there_is_one():
     assert pair_metrics(given, truth, "C2 = oops")["text_following"]["score"] == 0.0
 
 
-# A general plane x + y = 30 cuts the boss: the core has no such surface, the CAD kernel does.
+# A tilted plane x + y = 30 cuts the boss: the core checks it as it does axis planes.
 SLANTED = CYLINDER.format(r=6.0) + "S8 = openmc.ZPlane(z0=25.0)\nS9 = openmc.Plane(a=1.0, b=1.0, c=0.0, d=30.0)\n"
 SLANTED += "C2 = openmc.Cell(region=-S7 & +S6 & -S8 & -S9)\n"
 
 
-def test_general_planes_are_checked_on_the_cad_kernel():
-    pytest.importorskip("OCP")
-    record = metrics(SLANTED)
-    assert record["checked_by"] == "kernel"
-    assert booleans(record) == {**ALL_TRUE, "same_structure": False, "same_parameters": False}
-    # The plane passes through the boss's axis (20 + 10 = 30): half the boss is kept.
-    assert record["iou"] == pytest.approx(0.5, abs=1e-6)
-
-
-def test_without_the_cad_kernel_general_planes_leave_the_geometry_unknown(monkeypatch):
+def test_tilted_planes_are_checked_by_the_core_without_the_cad_kernel(monkeypatch):
     monkeypatch.setitem(sys.modules, "csgpt.convert.verify", None)
     monkeypatch.setitem(sys.modules, "csgpt.cad.solids", None)
     record = metrics(SLANTED)
+    assert record["checked_by"] == "core"
+    assert booleans(record) == {**ALL_TRUE, "same_structure": False, "same_parameters": False}
+    # The plane passes through the boss's axis (20 + 10 = 30): half the boss is kept.
+    assert record["iou"] == pytest.approx(0.5, abs=1e-9)
+
+
+# A cylinder along no axis: only the CAD kernel could judge it, and it builds none.
+OBLIQUE = CYLINDER.format(r=6.0) + "S8 = openmc.ZPlane(z0=25.0)\n"
+OBLIQUE += "S9 = openmc.Cylinder(x0=20.0, y0=10.0, z0=0.0, r=4.0, dx=1.0, dy=1.0, dz=0.0)\n"
+OBLIQUE += "C2 = openmc.Cell(region=-S7 & +S6 & -S8 & +S9)\n"
+
+
+def test_cylinders_along_no_axis_leave_the_geometry_unknown_with_a_reason():
+    record = metrics(OBLIQUE)
     assert (record["connected"], record["no_overlap"], record["syntax_logic"]) == (None, None, None)
-    assert record["syntax"] is True and record["surfaces_used"] is True and record["iou"] is None
-    assert record["cells_bounded_nonempty"] is None
-    assert len(record["notes"]) == 2 and all("csgpt[cad]" in n for n in record["notes"])
+    assert record["syntax"] is True and record["iou"] is None
+    assert record["notes"] and all("Cylinder" in n for n in record["notes"])
