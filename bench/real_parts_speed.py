@@ -3,6 +3,7 @@
     python bench/real_parts_speed.py [--sample 40] [--seed 0] [--sources mfcad abc-large kicad]
         [--surfaces aligned|planes] [--workers 1] [-o build/real-parts-bench]
     python bench/real_parts_speed.py --report build/real-parts/kicad   # the numbers of a build already made
+    python bench/real_parts_speed.py --screen --sources kicad   # the STEP-text screen alone, on every file
 
 Each source's files (a seeded random sample of ``--sample`` of them; 0: all) are converted as
 the build converts them, into ``<out>/<source>-<sample>-<seed>-<surfaces>/`` (resumed where
@@ -12,6 +13,11 @@ them), the cells per converted part, the median and mean seconds per rejected fi
 from the text, or read by the kernel) and per converted file, and the wall time of the run, with the
 whole source's time estimated from the sample's files' seconds (divided by the workers).
 ``--json FILE`` writes the same numbers.
+
+``--screen`` converts, in this process, only the files that the STEP-text screen rejects (each
+one's ``convert_one`` time: hashing, reading the text, the record), counts by kind what it
+rejects, and leaves the rest (the kernel's and GEOUNED's work) undone: the cost of rejection on a
+whole source, under both surface filters.
 """
 
 from __future__ import annotations
@@ -71,6 +77,36 @@ def summarize(folder: Path) -> dict[str, Any]:
     }
 
 
+def screen(name: str, files: list[Path], out: Path) -> dict[str, Any]:
+    """The STEP-text screen over every file of a source, under each surface filter."""
+    from csgpt.convert.convert import ConvertOptions, convert_one
+    from csgpt.convert.step_text import scan_step
+
+    numbers: dict[str, Any] = {"files": len(files)}
+    for surfaces in SURFACE_FILTERS:
+        options = ConvertOptions(surfaces=surfaces)
+        seconds, kinds, left = [], Counter(), 0
+        start = time.perf_counter()
+        for path in files:
+            text = scan_step(path)
+            if text is None or not text.unsupported(surfaces):
+                left += 1
+                continue
+            record = convert_one(path, out, options)
+            assert record.screened, record  # a file the text rejects never reaches the kernel
+            seconds.append(record.seconds)
+            kinds.update(record.detail.split(", "))
+        numbers[surfaces] = {
+            "rejected_from_text": len(seconds),
+            "left_to_the_kernel": left,
+            "files_with_each_kind": dict(kinds.most_common()),
+            "seconds_per_rejected_file": _seconds(seconds),
+            "wall_s_with_the_screen_of_kept_files": round(time.perf_counter() - start, 1),
+        }
+        print(f"{name} --surfaces {surfaces}: {numbers[surfaces]}")
+    return numbers
+
+
 def _print(name: str, numbers: dict[str, Any]) -> None:
     print(f"{name}: {numbers['files']} files, converted {numbers['converted']}, rejected {numbers['rejected']}")
     print(f"  rejected from the STEP text {numbers['rejected_from_text']}")
@@ -92,6 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("-o", "--output", type=Path, default=ROOT / "build" / "real-parts-bench")
     p.add_argument("--report", type=Path, nargs="+", default=None, help="only summarize these built folders")
+    p.add_argument("--screen", action="store_true", help="only the STEP-text screen, on every file of each source")
     p.add_argument("--json", type=Path, default=None, help="write the numbers here too")
     args = p.parse_args(argv)
 
@@ -100,6 +137,11 @@ def main(argv: list[str] | None = None) -> int:
         for folder in args.report:
             results[str(folder)] = summarize(folder)
             _print(str(folder), results[str(folder)])
+    elif args.screen:
+        for name in args.sources:
+            folder = source_folder(name, None)
+            if folder.is_dir():
+                results[name] = screen(name, step_files([folder]), args.output / f"{name}-screen")
     else:
         for name in args.sources:
             folder = source_folder(name, None)

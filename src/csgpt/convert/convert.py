@@ -245,7 +245,7 @@ def _verify(cells: Sequence[Cell], cad_volume: float, options: ConvertOptions, k
 
 def _screen(source: str | Path, options: ConvertOptions, record: ConversionRecord) -> None:
     """Refuse at once a file whose text proves faces that the surface filter does not keep: the
-    kernel's read of it would take a thousand times as long (see :mod:`csgpt.convert.step_text`)."""
+    kernel's read of it takes twenty times as long and more (see :mod:`csgpt.convert.step_text`)."""
     text = scan_step(source)
     if text is not None and (unsupported := text.unsupported(options.surfaces)):
         record.faces, record.screened = dict(text.faces), True

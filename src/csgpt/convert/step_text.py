@@ -1,6 +1,6 @@
 """A STEP file's face kinds read from its text, so that a file the surface filter rejects costs
-milliseconds, not the CAD kernel's read of it (half a second for a typical KiCad model, seconds
-for a large one).
+milliseconds, not the CAD kernel's read of it (on 60 KiCad models, with other work sharing the
+two cores: 17 ms against 0.38 s, median; 39 ms against 1.0 s, mean).
 
 A STEP file (ISO 10303-21) is a list of entity instances such as ``#12=PLANE('',#13);``. A face
 (``ADVANCED_FACE``, ``FACE_SURFACE``) names its surface last; a plane, cylinder, cone, sphere or
