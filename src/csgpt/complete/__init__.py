@@ -4,13 +4,15 @@
 (:mod:`csgpt.train.prompts`), samples candidates under the script grammar
 (:mod:`csgpt.complete.grammar`), grown cell by cell with each cell checked as it is written
 (:mod:`csgpt.complete.stepwise`), checks each candidate exactly (:mod:`csgpt.complete.verdict`)
-and returns the most likely one that passes.
+and returns the most likely one that passes, within the time limit of its
+:class:`~csgpt.complete.settings.DecodingConfig` (:mod:`csgpt.complete.budget`).
 """
 
 from csgpt.complete.complete import Candidate, Completion, complete, read_input
 from csgpt.complete.grammar import GrammarLimits, completion_grammar
 from csgpt.complete.model import DEFAULT_MODELS, LoadedModel, default_model_dir, load_model
 from csgpt.complete.outputs import completion_report, write_outputs
+from csgpt.complete.settings import DecodingConfig
 from csgpt.complete.verdict import CHECKS, Verdict, judge
 
 __all__ = [
@@ -18,6 +20,7 @@ __all__ = [
     "DEFAULT_MODELS",
     "Candidate",
     "Completion",
+    "DecodingConfig",
     "GrammarLimits",
     "LoadedModel",
     "Verdict",
