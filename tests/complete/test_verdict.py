@@ -77,3 +77,15 @@ def test_each_cell_is_judged_as_it_would_be_in_the_whole_part():
         fault = cell_fault(read_completion(text, source).cells[0], source.cells)
         assert fault is not None and fault.kind == kind and str(fault)
     assert cell_fault(read_completion(faults["overlap"], source).cells[0], source.cells).overlaps == (0,)
+
+
+def test_a_cell_too_costly_to_judge_is_an_error_the_completion_can_count():
+    import pytest
+
+    from csgpt.complete.verdict import cell_fault
+    from csgpt.csg.budget import WorkLimitError
+    from csgpt.csg.shapes import box
+    from tests.csg.test_budget import crossed_holes
+
+    with pytest.raises(WorkLimitError, match="cell C1 has 33 cylinders"):
+        cell_fault(crossed_holes(11), [box((0, 0, -5), (20, 20, 0))])

@@ -122,26 +122,34 @@ def cell_fault(cell: Cell, before: Sequence[Cell]) -> CellFault | None:
     """What keeps a new cell from following the cells ``before`` it, or None when it can.
 
     It can when it is bounded and non-empty, overlaps none of them, and shares a boundary patch
-    of positive area with at least one: the checks of :func:`judge`, made as each cell is written.
+    of positive area with at least one: the checks of :func:`judge`, made as each cell is written,
+    within a tenth of a part's budget of work.
+
+    Raises:
+        GeometryError: the cell cannot be judged (the CAD kernel fails on it, or it would take
+            more work than its budget: :class:`csgpt.csg.budget.WorkLimitError`).
     """
     if not (cell.core_supported and all(c.core_supported for c in before)):
         return _kernel_fault(cell, before)
     from csgpt.csg.aligned import align
+    from csgpt.csg.budget import MAX_WORK, bounded, check_cylinder_counts
     from csgpt.csg.contact import boxes_touch, contact_area
     from csgpt.csg.volume import cell_volume, is_bounded, overlap_volume
 
-    if not is_bounded(cell):
-        return CellFault("unbounded")
-    if cell_volume(cell) <= tolerances.VOLUME:
-        return CellFault("empty")
-    box, overlaps, touches = align(cell), [], False
-    for i, other in enumerate(before):
-        if not boxes_touch(box, align(other)):
-            continue
-        if overlap_volume(cell, other) > tolerances.VOLUME:
-            overlaps.append(i)
-        elif not touches:
-            touches = contact_area(cell, other) > tolerances.AREA
+    check_cylinder_counts([cell])
+    with bounded("the new cell", MAX_WORK // 10):
+        if not is_bounded(cell):
+            return CellFault("unbounded")
+        if cell_volume(cell) <= tolerances.VOLUME:
+            return CellFault("empty")
+        box, overlaps, touches = align(cell), [], False
+        for i, other in enumerate(before):
+            if not boxes_touch(box, align(other)):
+                continue
+            if overlap_volume(cell, other) > tolerances.VOLUME:
+                overlaps.append(i)
+            elif not touches:
+                touches = contact_area(cell, other) > tolerances.AREA
     return _fault(True, math.nan, overlaps, touches)
 
 

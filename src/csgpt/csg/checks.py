@@ -6,7 +6,8 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from csgpt.csg import tolerances
-from csgpt.csg.aligned import align
+from csgpt.csg.aligned import Box, align
+from csgpt.csg.budget import MAX_WORK, bounded, check_cylinder_counts
 from csgpt.csg.cells import Cell, Part
 from csgpt.csg.contact import boxes_touch, contact_area
 from csgpt.csg.volume import cell_volume, is_bounded, overlap_volume
@@ -70,20 +71,26 @@ class PartCheck:
         return self.connected and self.overlap_free and self.cells_valid
 
 
-def check_part(part: Part | Sequence[Cell]) -> PartCheck:
-    """Run every check on a part.
+def check_part(part: Part | Sequence[Cell], budget: int = MAX_WORK) -> PartCheck:
+    """Run every check on a part, within a budget of work (:mod:`csgpt.csg.budget`).
+
+    Pairs of cells are measured only where their boxes meet, found by sweeping the boxes along x
+    (sorted by their low end, a pair is a candidate only while the second starts before the
+    first ends): a large part of mostly distant cells costs far fewer than n^2 / 2 pairs.
 
     Raises:
-        UnsupportedSurfaceError: a cell has a general plane or cylinder.
+        UnsupportedSurfaceError: a cell has a cylinder along no axis.
+        WorkLimitError: a cell has too many cylinders, or the checks would take more than ``budget``.
     """
     cells = tuple(part.cells if isinstance(part, Part) else part)
-    aligned = [align(c) for c in cells]
-    volumes = tuple(cell_volume(c) for c in cells)
-    bounded = tuple(is_bounded(c) for c in cells)
-    overlaps: dict[Pair, float] = {}
-    contacts: dict[Pair, float] = {}
-    for i in range(len(cells)):
-        for j in range(i + 1, len(cells)):
+    check_cylinder_counts(cells)
+    with bounded("the part", budget):
+        aligned = [align(c) for c in cells]
+        volumes = tuple(cell_volume(c) for c in cells)
+        bounded_cells = tuple(is_bounded(c) for c in cells)
+        overlaps: dict[Pair, float] = {}
+        contacts: dict[Pair, float] = {}
+        for i, j in _box_pairs([a.box for a in aligned]):
             if not boxes_touch(aligned[i], aligned[j]):
                 continue
             shared = overlap_volume(cells[i], cells[j])
@@ -93,7 +100,20 @@ def check_part(part: Part | Sequence[Cell]) -> PartCheck:
             if area > tolerances.AREA:
                 contacts[i, j] = area
     groups = components(len(cells), list(overlaps) + list(contacts))
-    return PartCheck(volumes, bounded, overlaps, contacts, tuple(tuple(g) for g in groups))
+    return PartCheck(volumes, bounded_cells, overlaps, contacts, tuple(tuple(g) for g in groups))
+
+
+def _box_pairs(boxes: Sequence[Box]) -> list[Pair]:
+    """The pairs ``(i, j)``, ``i < j``, whose boxes overlap along x (within the length tolerance), in order."""
+    order = sorted(range(len(boxes)), key=lambda k: boxes[k][0][0])
+    pairs: list[Pair] = []
+    for n, i in enumerate(order):
+        end = boxes[i][0][1] + tolerances.LENGTH
+        for j in order[n + 1 :]:
+            if boxes[j][0][0] > end:
+                break
+            pairs.append((min(i, j), max(i, j)))
+    return sorted(pairs)
 
 
 def is_connected(cells: Sequence[Cell]) -> bool:

@@ -26,6 +26,7 @@ from csgpt.csg.area import (
     sin_at_least,
     sin_at_most,
 )
+from csgpt.csg.budget import spend
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.plane_patch import plane_patch
 from csgpt.csg.polytope import Tilt
@@ -146,6 +147,7 @@ def _cylinder_patch(cell: AlignedCell, q: Circle) -> float:
         return lo, hi
 
     def length_along(theta: float) -> float:
+        spend(1 + len(across) + len(leaning))
         point = {u_axis: q.cu + q.r * math.cos(theta), v_axis: q.cv + q.r * math.sin(theta)}
         lo, hi = bounds_at(theta)
         allowed: list[Interval] = [(lo, hi)] if lo < hi else []

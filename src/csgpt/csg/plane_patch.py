@@ -15,6 +15,7 @@ import math
 from csgpt.csg import tolerances
 from csgpt.csg.aligned import AlignedCell, Circle
 from csgpt.csg.area import Disc, Interval, interval_complement, interval_intersection, interval_length
+from csgpt.csg.budget import spend
 from csgpt.csg.polygon import Line, polygon_region_area
 from csgpt.csg.polytope import FAR, Tilt, corners
 from csgpt.csg.quadrature import integrate
@@ -122,6 +123,7 @@ def _swept(
         return bv * bv, 2.0 * bv * k, (uu - cu) ** 2 + k * k - c.r * c.r
 
     def length(uu: float) -> float:
+        spend(1 + len(lines) + len(discs) + len(holes) + len(oblique))
         if any(a0 < uu < a1 for a0, a1 in bands[u]):
             return 0.0
         v0, v1 = box_v

@@ -17,6 +17,7 @@ from itertools import combinations
 from csgpt.csg import tolerances
 from csgpt.csg.aligned import AlignedCell, align, pruned
 from csgpt.csg.area import Disc, Interval, region_area
+from csgpt.csg.budget import spend
 from csgpt.csg.cells import Cell
 from csgpt.csg.events import fixed_corners, tilted_events
 from csgpt.csg.polygon import Line, polygon_region_area
@@ -32,6 +33,7 @@ MAX_INCLUSION_EXCLUSION = 4
 
 def slice_area(cell: AlignedCell, axis: int, t: float) -> float:
     """Area of the cell's cross-section by the plane ``coordinate[axis] = t`` (planes count closed)."""
+    spend(1 + len(cell.inside) + len(cell.outside) + len(cell.tilted))
     lo, hi = cell.planes[axis]
     if t < lo - tolerances.LENGTH or t > hi + tolerances.LENGTH:
         return 0.0

@@ -1,0 +1,64 @@
+"""The checks' worst case within the script reader's limits: refused in bounded time, never run for hours.
+
+Builds parts at the edge of what the reader accepts (100 cells) and of what the checks take
+(:data:`csgpt.csg.budget.MAX_CYLINDERS_PER_CELL` cylinders a cell), every cell drilled by holes
+along the three axes that cross one another and every cell overlapping every other, and prints
+the CPU seconds until the checks answer or refuse, with the answer. Also the largest real parts
+of a ``csgpt convert`` folder (``--parts``), with the work units they spent, against the budget.
+
+    python bench/check_worst_case.py [--parts parts/]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from csgpt.csg import Cell, Halfspace, check_part, clear_caches
+from csgpt.csg.budget import MAX_CYLINDERS_PER_CELL, MAX_WORK, bounded, spent
+from csgpt.csg.shapes import box, cylinder
+
+
+def crossed_holes(holes_per_axis: int, shift: int) -> Cell:
+    """A 20 mm cube drilled along all three axes by holes that cross one another."""
+    halfspaces = list(box((0, 0, 0), (20, 20, 20)).halfspaces)
+    for axis in range(3):
+        for i in range(holes_per_axis):
+            centre = (3 + 14 * i / max(1, holes_per_axis - 1), 10 + (i + shift) % 3)
+            halfspaces.append(Halfspace(cylinder(axis, centre, 2.5 + 0.3 * i), 1))
+    return Cell(tuple(halfspaces))
+
+
+def timed(name: str, cells: list[Cell]) -> None:
+    clear_caches()
+    start = time.process_time()
+    try:
+        with bounded("the part", MAX_WORK):
+            check = check_part(cells)
+            used = spent()
+        answer = f"checked ({'valid' if check.valid else 'invalid'}), {used:,} units"
+    except Exception as e:  # the refusal is the answer measured
+        answer = f"refused: {type(e).__name__}: {str(e)[:90]}"
+    print(f"{name:<44}{time.process_time() - start:>9.2f} s  {answer}", flush=True)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--parts", type=Path, help="a csgpt convert folder: also time its largest parts")
+    args = parser.parse_args()
+    per_axis = MAX_CYLINDERS_PER_CELL // 3
+    print(f"budget {MAX_WORK:,} units; at most {MAX_CYLINDERS_PER_CELL} cylinders a cell\n")
+    for cells, holes in ((5, 21), (5, per_axis), (20, per_axis), (100, per_axis), (100, 4)):
+        timed(f"{cells} cells, {3 * holes} crossing holes each", [crossed_holes(holes, k) for k in range(cells)])
+    if args.parts:
+        from csgpt.script import read_script_file
+
+        parts = sorted(args.parts.glob("*.py"), key=lambda p: -len(read_script_file(p).part))[:3]
+        for path in parts:
+            part = read_script_file(path).part
+            timed(f"{path.stem} ({len(part)} cells)", list(part.cells))
+
+
+if __name__ == "__main__":
+    main()
