@@ -91,6 +91,20 @@ def test_bad_inputs_are_refused(model, source, tmp_path):
         complete(source, model=tmp_path / "no-model")
 
 
+def test_an_input_that_leaves_no_room_for_a_cell_is_refused_with_its_size():
+    from csgpt.csg.shapes import box
+
+    model = load_model(None)  # the shipped model, which reads 1,024 tokens
+    # A row of 45 touching blocks of odd sizes: a valid part whose script (1,556 tokens) fills its context.
+    edges = [0.0]
+    for i in range(45):
+        edges.append(round(edges[-1] + 1.123457 + 0.01 * i, 6))
+    cells = [box((edges[i], 0.0, 0.0), (edges[i + 1], 7.654321, 3.210987)) for i in range(45)]
+    script = write_script(cells, reuse=(cells[-1].halfspaces[1].surface,))
+    with pytest.raises(CsgptError, match=r"the prompt is \d+ tokens .* fewer than a cell takes .* fewer cells"):
+        complete(script, model=model, num_candidates=2)
+
+
 def test_a_model_of_another_prompt_format_is_refused(model_dir, tmp_path, source):
     import shutil
 

@@ -267,6 +267,10 @@ def _pieces(tokenizer: Any, ids: list[int]) -> tuple[str, ...]:
     return pieces
 
 
+MIN_CELL_TOKENS = 64
+"""Fewest tokens of the model's context a prompt must leave: about what one cell and its surfaces take."""
+
+
 def sample_completions(
     loaded: LoadedModel,
     prompt_ids: Sequence[int],
@@ -324,13 +328,15 @@ def sample_completions(
     # Each row may write what its own prefix leaves of max_new_tokens (the steps stop it there);
     # the batch, left-padded to the longest prefix, must fit the model's context.
     room = min(max_new_tokens - min(len(r.ids) for r in rows), loaded.context_length - len(prompt_ids) - longest)
-    if room < 1:
-        if prefixes:
-            return list(prefixes)  # nothing left to write: the prefixes stay unfinished
+    if longest == 0 and loaded.context_length - len(prompt_ids) < MIN_CELL_TOKENS:
+        left = max(loaded.context_length - len(prompt_ids), 0)
         raise CsgptError(
-            f"the prompt is {len(prompt_ids)} tokens and the model reads at most {loaded.context_length}: "
-            "the input part is too large for this model"
+            f"the prompt is {len(prompt_ids)} tokens and the model reads at most {loaded.context_length}: that "
+            f"leaves {left} tokens, fewer than a cell takes (about {MIN_CELL_TOKENS}); the input part is too "
+            "large for this model: give it fewer cells (those around the surfaces to build on)"
         )
+    if room < 1:
+        return list(prefixes)  # nothing left to write: the prefixes stay unfinished
     tokenizer, model = loaded.tokenizer, loaded.model
     eos = tokenizer.eos_token_id
     pad = tokenizer.pad_token_id if tokenizer.pad_token_id is not None else eos
