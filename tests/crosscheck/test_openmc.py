@@ -17,7 +17,7 @@ import pytest
 from numpy.typing import NDArray
 
 from csgpt.crosscheck.bridge import ENV_VAR, MAKE_ENV, Basis, OpenMCResult, Slice, find_openmc_python, run_openmc
-from csgpt.csg import AxisCylinder, AxisPlane, Part
+from csgpt.csg import AxisCylinder, AxisPlane, Part, Plane
 from csgpt.csg.aligned import align
 from csgpt.csg.shapes import box, capped_cylinder
 from csgpt.csg.surfaces import other_axes
@@ -57,7 +57,7 @@ def overlapping_part() -> Part:
 
 
 def face_distance(part: Part, points: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Each point's distance to the nearest plane offset or cylinder radius of the part."""
+    """Each point's distance to the nearest plane or cylinder side of the part."""
     distance = np.full(points.shape[:-1], np.inf)
     for s in part.surfaces:
         if isinstance(s, AxisPlane):
@@ -65,6 +65,8 @@ def face_distance(part: Part, points: NDArray[np.float64]) -> NDArray[np.float64
         elif isinstance(s, AxisCylinder):
             u, v = other_axes(s.axis)
             d = np.abs(np.hypot(points[..., u] - s.center[0], points[..., v] - s.center[1]) - s.r)
+        elif isinstance(s, Plane):
+            d = np.abs(s.evaluate(points)) / float(np.linalg.norm([s.a, s.b, s.c]))
         else:
             raise TypeError(f"no face distance for {s!r}")
         distance = np.minimum(distance, d)
