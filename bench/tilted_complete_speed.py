@@ -81,17 +81,14 @@ def main() -> None:
     parser.add_argument("--model", help="model folder (default: the shipped no-text model)")
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--num-candidates", type=int, default=8)
-    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--threads", type=int, default=1, help="torch threads while sampling (the product's default)")
     parser.add_argument("--json", help="also write the numbers here")
     args = parser.parse_args()
 
-    import torch
-
     from csgpt.complete import complete, load_model
 
-    torch.set_num_threads(args.threads)
     model = load_model(args.model)
-    complete(script_of(chamfered_plate()[1]), model=model, num_candidates=2, seed=99)  # warm-up
+    complete(script_of(chamfered_plate()[1]), model=model, num_candidates=2, seed=99, threads=args.threads)  # warm-up
     seconds: dict[str, list[float]] = {"tilted": [], "aligned": []}
     rows = []
     for name, make in TWINS.items():
@@ -100,7 +97,9 @@ def main() -> None:
             row: dict[str, object] = {"twin": name, "seed": seed}
             for side, cells in (("tilted", tilted), ("aligned", aligned)):
                 start = time.perf_counter()
-                result = complete(script_of(cells), model=model, num_candidates=args.num_candidates, seed=seed)
+                result = complete(
+                    script_of(cells), model=model, num_candidates=args.num_candidates, seed=seed, threads=args.threads
+                )
                 wall = time.perf_counter() - start
                 seconds[side].append(wall)
                 row[side] = round(wall, 2)

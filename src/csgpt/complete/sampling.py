@@ -336,7 +336,7 @@ def sample_completions(
             "large for this model: give it fewer cells (those around the surfaces to build on)"
         )
     if room < 1:
-        return list(prefixes)  # nothing left to write: the prefixes stay unfinished
+        return list(prefixes or ())  # nothing left to write: the prefixes stay unfinished
     tokenizer, model = loaded.tokenizer, loaded.model
     eos = tokenizer.eos_token_id
     pad = tokenizer.pad_token_id if tokenizer.pad_token_id is not None else eos
