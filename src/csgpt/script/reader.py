@@ -16,6 +16,7 @@ from __future__ import annotations
 import ast
 import math
 import re
+import warnings
 from dataclasses import dataclass, fields
 from pathlib import Path
 from types import MappingProxyType
@@ -210,7 +211,9 @@ def _parse(text: str, source: str, limits: Limits) -> ast.Module:
         raise ScriptError(f"script is {len(text)} characters, more than {limits.max_chars}", 1, 1, source)
     _ascii_code(text, source)
     try:
-        return ast.parse(text, filename=source)
+        with warnings.catch_warnings():  # Python's own warnings on odd literals: the reader says what is wrong
+            warnings.simplefilter("ignore", SyntaxWarning)
+            return ast.parse(text, filename=source)
     except SyntaxError as e:
         raise ScriptError(f"syntax error: {e.msg}", e.lineno or 1, e.offset or 1, source) from None
     except (ValueError, RecursionError, MemoryError) as e:
