@@ -96,7 +96,7 @@ class StepText:
         return [kind for kind, _ in sorted(self.faces.items(), key=lambda kv: (-kv[1], kv[0])) if kind not in kept]
 
 
-def _tilt(direction: tuple[float, float, float] | None) -> bool | None:
+def _tilt(direction: Vector | None) -> bool | None:
     """Whether an axis is tilted (None: too near the kernel's tolerance to tell, or unreadable)."""
     if direction is None:
         return None
