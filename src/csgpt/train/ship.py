@@ -79,11 +79,13 @@ def _card_text(card: dict[str, Any]) -> str:
     ]
     if evaluation:
         options = evaluation["run"]["options"]
+        decoding = options.get("decoding", options)  # reports before the decoding settings had one owner: flat
         lines += [
             "## Evaluation (`csgpt evaluate`)",
             "",
-            f"{evaluation['table1']['pairs']} pairs of the test split (drawn with seed {options['seed']}), "
-            f"{options['num_candidates']} candidates each at temperature {options['temperature']}, under the grammar.",
+            f"{evaluation['table1']['pairs']} pairs of the test split (drawn with seed {decoding['seed']}), "
+            f"{decoding['num_candidates']} candidates each at temperature {decoding['temperature']}, "
+            "under the grammar.",
             "",
             *table1({"table1": evaluation["table1"]}),
             "",
