@@ -6,8 +6,9 @@ same parts, on one core, several times each, and prints the median CPU milliseco
 fast checks take under 20 ms per part and run at least 50x faster. The parts are axis-aligned
 ones and ones with tilted planes (chamfers, GEOUNED's auxiliary planes, turned blocks); with
 ``--parts DIR`` the parts of a ``csgpt convert`` folder that have tilted planes are timed too
-(real parts, of however many cells they have). Every fast run starts cold: the corners and
-breakpoints the core keeps for cells it has seen are forgotten first.
+(real parts, of however many cells they have); where the kernel and the core disagree on a
+cell's volume, a sampled estimate says which one it supports. Every fast run starts cold: what
+the core keeps of cells it has seen is forgotten first.
 
     python bench/check_speed.py [--repeats 30] [--reference-repeats 3] [--parts parts/ --max-parts 8]
 """
@@ -26,6 +27,7 @@ from pathlib import Path
 from csgpt.csg import Cell, Halfspace, Part, Plane, check_part, clear_caches
 from csgpt.csg.checks import PartCheck
 from csgpt.csg.shapes import box, capped_cylinder, cylinder
+from csgpt.errors import GeometryError
 from csgpt.examples import pillar_block
 
 FAST_TARGET_MS = 20.0
@@ -161,6 +163,21 @@ def same_verdicts(fast: PartCheck, reference: PartCheck) -> bool:
     )
 
 
+def sampled_side(part: Part, fast: PartCheck, reference: PartCheck) -> str:
+    """Where the two disagree on a cell's volume, which one a sampled estimate of it supports."""
+    from csgpt.cad.reference import monte_carlo_volume
+    from csgpt.cad.solids import world_box
+
+    world = world_box(part.cells)
+    sides = set()
+    for cell, f, r in zip(part.cells, fast.volumes, reference.volumes):
+        if abs(f - r) <= 1e-6 * max(1.0, abs(r)):
+            continue
+        estimate, sigma = monte_carlo_volume(cell, world, 400_000)
+        sides.add("fast" if abs(f - estimate) <= abs(r - estimate) else "kernel")
+    return "sampling sides with " + ("/".join(sorted(sides)) if sides else "neither (volumes agree)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=30, help="runs of the fast checks per part")
@@ -184,12 +201,16 @@ def main() -> None:
         part = make()
         check_part(part)  # first-call costs (imports, quadrature nodes) stay out of the numbers
         fast_ms, fast = median_ms(functools.partial(check_part, part), args.repeats)
-        reference_ms, reference = median_ms(functools.partial(reference_check_part, part), args.reference_repeats)
+        try:
+            reference_ms, reference = median_ms(functools.partial(reference_check_part, part), args.reference_repeats)
+        except GeometryError as e:  # the kernel's own runs disagree: no reference to time or compare
+            print(f"{name[:15]:<16}{len(part):>6}{fast_ms:>10.2f}{'-':>14}{'-':>8}  no reference: {str(e)[:70]}")
+            continue
         ratio = reference_ms / fast_ms
         if len(part) <= 10:
             fast_times.append(fast_ms)
         ratios.append(ratio)
-        agree = "yes" if same_verdicts(fast, reference) else "NO"
+        agree = "yes" if same_verdicts(fast, reference) else f"NO, {sampled_side(part, fast, reference)}"
         print(f"{name[:15]:<16}{len(part):>6}{fast_ms:>10.2f}{reference_ms:>14.1f}{ratio:>7.0f}x  {agree}")
     print("-" * len(header))
     slowest, least = max(fast_times), min(ratios)

@@ -3,8 +3,9 @@
 Builds parts at the edge of what the reader accepts (100 cells) and of what the checks take
 (:data:`csgpt.csg.budget.MAX_CYLINDERS_PER_CELL` cylinders a cell), every cell drilled by holes
 along the three axes that cross one another and every cell overlapping every other, and prints
-the CPU seconds until the checks answer or refuse, with the answer. Also the largest real parts
-of a ``csgpt convert`` folder (``--parts``), with the work units they spent, against the budget.
+the CPU seconds until the checks answer or refuse, with the answer. Also every part of a
+``csgpt convert`` folder (``--parts``): how many are checked, in how long, and the slowest with
+the work units they spent, against the budget.
 
     python bench/check_worst_case.py [--parts parts/]
 """
@@ -30,7 +31,8 @@ def crossed_holes(holes_per_axis: int, shift: int) -> Cell:
     return Cell(tuple(halfspaces))
 
 
-def timed(name: str, cells: list[Cell]) -> None:
+def timed(name: str, cells: list[Cell], quiet: bool = False) -> tuple[float, str]:
+    """CPU seconds of the checks of a part and their answer (printed unless ``quiet``)."""
     clear_caches()
     start = time.process_time()
     try:
@@ -40,7 +42,10 @@ def timed(name: str, cells: list[Cell]) -> None:
         answer = f"checked ({'valid' if check.valid else 'invalid'}), {used:,} units"
     except Exception as e:  # the refusal is the answer measured
         answer = f"refused: {type(e).__name__}: {str(e)[:90]}"
-    print(f"{name:<44}{time.process_time() - start:>9.2f} s  {answer}", flush=True)
+    seconds = time.process_time() - start
+    if not quiet:
+        print(f"{name:<44}{seconds:>9.2f} s  {answer}", flush=True)
+    return seconds, answer
 
 
 def main() -> None:
@@ -54,10 +59,18 @@ def main() -> None:
     if args.parts:
         from csgpt.script import read_script_file
 
-        parts = sorted(args.parts.glob("*.py"), key=lambda p: -len(read_script_file(p).part))[:3]
-        for path in parts:
+        results = []
+        for path in sorted(args.parts.glob("*.py")):
             part = read_script_file(path).part
-            timed(f"{path.stem} ({len(part)} cells)", list(part.cells))
+            seconds, answer = timed(path.stem, list(part.cells), quiet=True)
+            results.append((seconds, f"{path.stem} ({len(part)} cells)", answer))
+        checked = sum(a.startswith("checked") for _, _, a in results)
+        print(
+            f"\n{args.parts}: {checked} of {len(results)} parts checked, "
+            f"{min(r[0] for r in results):.4f} to {max(r[0] for r in results):.2f} s CPU; the slowest:"
+        )
+        for seconds, name, answer in sorted(results)[-5:]:
+            print(f"{name:<44}{seconds:>9.2f} s  {answer}")
 
 
 if __name__ == "__main__":
