@@ -9,7 +9,7 @@ STAMP := $(VENV)/.installed
 FREECAD_LIB := /usr/lib/freecad-python3/lib
 CONVERT_STAMP := $(VENV)/.freecad-linked
 
-.PHONY: demo test lint typecheck openmc-env convert-env bench clean web browser kicad real-parts
+.PHONY: demo test lint typecheck openmc-env convert-env bench clean web browser kicad real-parts real-corpus
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c "import ensurepip, venv" 2>/dev/null || (apt-get update -q && apt-get install -y -q python3-venv)
@@ -46,6 +46,12 @@ kicad: $(KICAD_STAMP)
 # build/real-parts/; resumable (see scripts/build_real_parts.py).
 real-parts: $(CONVERT_STAMP) $(KICAD_STAMP)
 	$(BIN)/python scripts/build_real_parts.py
+
+# The real corpus: the three real sources' parts, large ones as sub-parts of 2..10 cells, as training pairs.
+SUBPARTS ?= 8
+real-corpus: real-parts
+	$(BIN)/csgpt dataset mfcad=build/real-parts/mfcad abc=build/real-parts/abc-large kicad=build/real-parts/kicad \
+		-o build/real-corpus --subparts $(SUBPARTS) --workers 2
 
 openmc-env:
 	bash scripts/make-openmc-env.sh

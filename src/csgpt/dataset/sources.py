@@ -47,7 +47,9 @@ KNOWN_SOURCES: dict[str, KnownSource] = {
         "real", "ABC dataset terms of use (Koch et al., CVPR 2019); copyright stays with the parts' creators"
     ),
     "kicad": KnownSource(
-        "real", "CC-BY-SA 4.0 with the KiCad library exception (KiCad 3D models, Debian kicad-packages3d)"
+        "real",
+        "CC-BY-SA 4.0 with the KiCad library exception (KiCad 3D models, Debian kicad-packages3d 6.0.10); "
+        "603 of its 6,227 STEP files are GPL-3+ instead (Debian's copyright file)",
     ),
 }
 """Sources whose kind and licence are known by name."""
