@@ -18,13 +18,13 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal, get_args
 
 from csgpt.complete.budget import Deadline
 from csgpt.complete.model import LoadedModel
 from csgpt.errors import CsgptError
 
-__all__ = ["FREE", "NOT_YET", "NOW", "CellGuard", "Sample", "decoding_threads", "sample_completions"]
+__all__ = ["FREE", "NOT_YET", "NOW", "CellGuard", "Ending", "Sample", "decoding_threads", "sample_completions"]
 
 TICK_SECONDS = 0.5
 """How often, at most, the decoding calls its ``tick`` (progress, and the chance to cancel)."""
@@ -72,8 +72,12 @@ class Sample:
         return sum(self.log_probs) + (self.end_log_prob if self.finished else 0.0)
 
 
-FREE, NOT_YET, NOW = "free", "not yet", "now"
+Ending = Literal["free", "not yet", "now"]
 """When a row may end: as the model likes; not while it may write anything else; at once."""
+
+FREE: Ending = "free"
+NOT_YET: Ending = "not yet"
+NOW: Ending = "now"
 
 CellGuard = Callable[[int, str], Sequence[int]]
 """Asked before each token of a cell line: ``guard(row, step)``, with ``step`` the row's text
@@ -188,7 +192,7 @@ class _Masks:
         matchers: list[Any] | None,
         vocab_size: int,
         eos: int,
-        endings: Sequence[str],
+        endings: Sequence[Ending],
         steps: _Steps | None,
         guard: CellGuard | None,
         deadline: Deadline | None = None,
@@ -282,7 +286,7 @@ def sample_completions(
     grammar: Any | None,
     prefixes: Sequence[Sample] | None = None,
     stop_after_cell: bool = False,
-    endings: Sequence[str] | None = None,
+    endings: Sequence[Ending] | None = None,
     guard: CellGuard | None = None,
     max_step_tokens: int | None = None,
     deadline: Deadline | None = None,
@@ -361,7 +365,7 @@ def sample_completions(
     clock = _Clock(deadline, tick)
     settings["stopping_criteria"] = [clock] if steps is None else [steps, clock]
     endings = list(endings) if endings is not None else [FREE] * len(rows)
-    if len(endings) != len(rows) or not set(endings) <= {FREE, NOT_YET, NOW}:
+    if len(endings) != len(rows) or not set(endings) <= set(get_args(Ending)):
         raise CsgptError(f"give one of {FREE!r}, {NOT_YET!r}, {NOW!r} per row as its ending")
     if grammar is not None or set(endings) != {FREE} or (guard is not None and steps is not None):
         matchers = _matchers(grammar, rows) if grammar is not None else None

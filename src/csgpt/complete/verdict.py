@@ -7,10 +7,9 @@ contacts of positive area) to the input, and it uses every surface of the reuse 
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell
@@ -18,7 +17,7 @@ from csgpt.csg.surfaces import Surface
 from csgpt.errors import CsgptError, ScriptError
 from csgpt.script import Script, read_completion
 
-__all__ = ["CHECKS", "CellFault", "Verdict", "cell_fault", "judge"]
+__all__ = ["CHECKS", "CellFault", "FaultKind", "Verdict", "cell_fault", "judge"]
 
 CHECKS = ("parses", "cells_valid", "overlap_free", "connected", "reuse_used")
 """What a candidate is checked for, in the order the checks run."""
@@ -96,6 +95,10 @@ def judge(text: str, context: Script, reuse: Sequence[Surface], finished: bool =
     return Verdict(script, checks, tuple(problems))
 
 
+FaultKind = Literal["unbounded", "empty", "overlap", "apart"]
+"""What is wrong with a new cell (see :class:`CellFault`)."""
+
+
 @dataclass(frozen=True)
 class CellFault:
     """What is wrong with a new cell next to the cells before it.
@@ -105,7 +108,7 @@ class CellFault:
         overlaps: the indices of the cells it overlaps.
     """
 
-    kind: str
+    kind: FaultKind
     overlaps: tuple[int, ...] = ()
 
     def __str__(self) -> str:
@@ -150,7 +153,7 @@ def cell_fault(cell: Cell, before: Sequence[Cell]) -> CellFault | None:
                 overlaps.append(i)
             elif not touches:
                 touches = contact_area(cell, other) > tolerances.AREA
-    return _fault(True, math.nan, overlaps, touches)
+    return _fault(True, None, overlaps, touches)
 
 
 def _kernel_fault(cell: Cell, before: Sequence[Cell]) -> CellFault | None:
@@ -162,10 +165,11 @@ def _kernel_fault(cell: Cell, before: Sequence[Cell]) -> CellFault | None:
     return _fault(report.bounded[n], report.volumes[n], overlaps, any(j == n for _, j in report.contacts))
 
 
-def _fault(bounded: bool, volume: float, overlaps: Sequence[int], touches: bool) -> CellFault | None:
+def _fault(bounded: bool, volume: float | None, overlaps: Sequence[int], touches: bool) -> CellFault | None:
+    """The fault of a cell from its checks; ``volume`` None: not measured (the cell was found non-empty)."""
     if not bounded:
         return CellFault("unbounded")
-    if volume <= tolerances.VOLUME:  # NaN (not measured here) passes
+    if volume is not None and volume <= tolerances.VOLUME:
         return CellFault("empty")
     if overlaps:
         return CellFault("overlap", tuple(overlaps))
