@@ -1008,28 +1008,109 @@ class Family:
         return self.draw(Draw(rng))
 
 
-def _family(name: str, weight: float, summary: str) -> Family:
-    scope = globals()
-    return Family(name, scope[f"{name}_draw"], scope[f"{name}_problems"], scope[f"{name}_recipe"], weight, summary)
-
-
 FAMILIES: dict[str, Family] = {
     f.name: f
     for f in (
-        _family("plate", 1.5, "a plate with counterbored through holes, sometimes a slot"),
-        _family("shaft", 2.0, "a stepped shaft, sometimes bored"),
-        _family("flange", 1.2, "a flange with a hub, a bore, a bolt circle and sometimes a spigot"),
-        _family("standoff", 0.8, "a standoff: collar, body and stud with a blind or through hole"),
-        _family("boss_plate", 1.5, "a plate with bosses of one height, some bored"),
-        _family("feature_plate", 1.0, "a plate with a grid of bosses, blocks and counterbores"),
-        _family("toy_brick", 1.0, "a toy brick with studs, solid or hollow"),
-        _family("l_bracket", 1.5, "an L bracket with holes and ribs"),
-        _family("t_bracket", 0.6, "a T bracket or I section with holes in the base"),
-        _family("u_channel", 0.8, "a U or C channel, or an open tray, with holes"),
-        _family("clevis", 1.0, "a base with two lugs, a pin hole through them and sometimes a web between"),
-        _family("slotted_block", 0.8, "a block with slots along it and sometimes one across"),
-        _family("stepped_block", 1.5, "a block of steps, one way or both, sometimes drilled"),
-        _family("pillow_block", 0.8, "a pillow block: base, plinth, bored housing, bolt holes, sometimes a boss"),
+        Family(
+            "plate",
+            plate_draw,
+            plate_problems,
+            plate_recipe,
+            1.5,
+            "a plate with counterbored through holes, sometimes a slot",
+        ),
+        Family("shaft", shaft_draw, shaft_problems, shaft_recipe, 2.0, "a stepped shaft, sometimes bored"),
+        Family(
+            "flange",
+            flange_draw,
+            flange_problems,
+            flange_recipe,
+            1.2,
+            "a flange with a hub, a bore, a bolt circle and sometimes a spigot",
+        ),
+        Family(
+            "standoff",
+            standoff_draw,
+            standoff_problems,
+            standoff_recipe,
+            0.8,
+            "a standoff: collar, body and stud with a blind or through hole",
+        ),
+        Family(
+            "boss_plate",
+            boss_plate_draw,
+            boss_plate_problems,
+            boss_plate_recipe,
+            1.5,
+            "a plate with bosses of one height, some bored",
+        ),
+        Family(
+            "feature_plate",
+            feature_plate_draw,
+            feature_plate_problems,
+            feature_plate_recipe,
+            1.0,
+            "a plate with a grid of bosses, blocks and counterbores",
+        ),
+        Family(
+            "toy_brick",
+            toy_brick_draw,
+            toy_brick_problems,
+            toy_brick_recipe,
+            1.0,
+            "a toy brick with studs, solid or hollow",
+        ),
+        Family(
+            "l_bracket", l_bracket_draw, l_bracket_problems, l_bracket_recipe, 1.5, "an L bracket with holes and ribs"
+        ),
+        Family(
+            "t_bracket",
+            t_bracket_draw,
+            t_bracket_problems,
+            t_bracket_recipe,
+            0.6,
+            "a T bracket or I section with holes in the base",
+        ),
+        Family(
+            "u_channel",
+            u_channel_draw,
+            u_channel_problems,
+            u_channel_recipe,
+            0.8,
+            "a U or C channel, or an open tray, with holes",
+        ),
+        Family(
+            "clevis",
+            clevis_draw,
+            clevis_problems,
+            clevis_recipe,
+            1.0,
+            "a base with two lugs, a pin hole through them and sometimes a web between",
+        ),
+        Family(
+            "slotted_block",
+            slotted_block_draw,
+            slotted_block_problems,
+            slotted_block_recipe,
+            0.8,
+            "a block with slots along it and sometimes one across",
+        ),
+        Family(
+            "stepped_block",
+            stepped_block_draw,
+            stepped_block_problems,
+            stepped_block_recipe,
+            1.5,
+            "a block of steps, one way or both, sometimes drilled",
+        ),
+        Family(
+            "pillow_block",
+            pillow_block_draw,
+            pillow_block_problems,
+            pillow_block_recipe,
+            0.8,
+            "a pillow block: base, plinth, bored housing, bolt holes, sometimes a boss",
+        ),
     )
 }
 """Every family by name.
