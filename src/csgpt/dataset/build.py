@@ -38,15 +38,14 @@ import numpy as np
 
 from csgpt.csg.cells import Cell
 from csgpt.dataset.canonical import at_origin, signature
-from csgpt.dataset.orderings import VARIANTS, splits
-from csgpt.dataset.shards import COLUMNS, iter_rows, write_shards
+from csgpt.dataset.orderings import VARIANTS, Variant, splits
+from csgpt.dataset.shards import iter_rows, write_shards
 from csgpt.dataset.sources import Source, copies, parse_sources
 from csgpt.dataset.subparts import draw_subparts, induced_edges
 from csgpt.errors import CsgptError
 from csgpt.script import read_script_file, write_pair
 
 __all__ = [
-    "COLUMNS",
     "DatasetOptions",
     "DatasetSummary",
     "Skipped",
@@ -76,7 +75,7 @@ class DatasetOptions:
         subpart_max_cells: most cells of a sub-part; parts of at most this many cells are used whole.
     """
 
-    variant: str = "order"
+    variant: Variant = "order"
     max_orderings: int = 24
     seed: int = 0
     test_percent: int = 10

@@ -10,13 +10,15 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from functools import cache
+from typing import Literal, get_args
 
 import numpy as np
 
-__all__ = ["EXACT_LIMIT", "VARIANTS", "connected_orderings", "first_ordering", "splits"]
+__all__ = ["EXACT_LIMIT", "VARIANTS", "Variant", "connected_orderings", "first_ordering", "splits"]
 
 EXACT_LIMIT = 16
-VARIANTS = ("none", "cut", "order", "cut_order")
+Variant = Literal["none", "cut", "order", "cut_order"]
+VARIANTS: tuple[Variant, ...] = get_args(Variant)
 """The paper's Table 1: one pair per part; every cut of one ordering; one cut of many orderings; both."""
 
 Ordering = tuple[int, ...]
@@ -124,7 +126,7 @@ def _grown(n: int, masks: Sequence[int], rng: np.random.Generator) -> Ordering:
 
 
 def splits(
-    variant: str, n: int, edges: Iterable[tuple[int, int]], cap: int, rng: np.random.Generator
+    variant: Variant, n: int, edges: Iterable[tuple[int, int]], cap: int, rng: np.random.Generator
 ) -> list[tuple[Ordering, int]]:
     """The (ordering, cut) pairs of one part for a variant; the input is ``ordering[:cut]``."""
     if variant not in VARIANTS:
