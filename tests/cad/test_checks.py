@@ -9,8 +9,8 @@ from csgpt.csg.surfaces import Plane
 
 pytest.importorskip("OCP")
 
+from csgpt.cad.checks import KernelCells, cell_volumes, check_cells  # noqa: E402
 from csgpt.cad.reference import monte_carlo_volume  # noqa: E402
-from csgpt.convert.verify import KernelCells, cell_volumes, check_cells  # noqa: E402
 
 # A piece of ABC part 00008422 (mm): between two cylinders that touch the plane y = -28.276933,
 # with GEOUNED's chord plane of the first cylinder running through the point where it touches.

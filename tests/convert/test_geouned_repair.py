@@ -6,9 +6,9 @@ from csgpt.csg import Cell, Halfspace, XCylinder, XPlane, YPlane, ZPlane, cell_v
 
 pytest.importorskip("OCP")
 
+from csgpt.cad.checks import KernelCells  # noqa: E402
 from csgpt.cad.solids import cell_solid, fuse, shape_volume  # noqa: E402
 from csgpt.convert.geouned_repair import continue_tangent_faces, separate_solids  # noqa: E402
-from csgpt.convert.verify import KernelCells  # noqa: E402
 
 
 def box(x: tuple[float, float], y: tuple[float, float], z: tuple[float, float]) -> tuple[Halfspace, ...]:

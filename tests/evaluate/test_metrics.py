@@ -195,7 +195,6 @@ SLANTED += "C2 = openmc.Cell(region=-S7 & +S6 & -S8 & -S9)\n"
 
 
 def test_tilted_planes_are_checked_by_the_core_without_the_cad_kernel(monkeypatch):
-    monkeypatch.setitem(sys.modules, "csgpt.convert.verify", None)
     monkeypatch.setitem(sys.modules, "csgpt.cad.solids", None)
     record = metrics(SLANTED)
     assert record["checked_by"] == "core"

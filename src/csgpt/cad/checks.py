@@ -1,4 +1,4 @@
-"""Verifying a conversion: the exact checks of the core, or the CAD kernel's where the core has none.
+"""The general part check: the exact checks of the core, or the CAD kernel's where the core has none.
 
 The core checks planes of any direction (GEOUNED's auxiliary planes among them) and
 axis-parallel cylinders; cells with other surfaces are checked on the CAD kernel instead

@@ -7,6 +7,7 @@ import json
 import math
 from typing import Any
 
+from csgpt.cad.checks import check_cells
 from csgpt.csg.checks import PartCheck
 from csgpt.script import Script, read_completion_file, read_script_file
 from csgpt.script.reader import Limits
@@ -29,7 +30,6 @@ def _number(x: float) -> float | str:
 def check_report(script: Script, completion: Script | None = None, source: str = "") -> dict[str, Any]:
     """Check a part (and a completion of it) and return the report as plain data."""
     cells = script.cells + (completion.cells if completion else ())
-    from csgpt.convert.verify import check_cells  # the core, or the CAD kernel for general planes
 
     result: PartCheck = check_cells(cells)
 

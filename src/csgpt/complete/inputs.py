@@ -14,9 +14,12 @@ import re
 from collections.abc import Sequence
 from pathlib import Path
 
+from csgpt.cad.checks import check_cells
+from csgpt.convert.isolated import convert_isolated
 from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import Surface
+from csgpt.dataset.canonical import at_origin
 from csgpt.errors import CsgptError, ScriptError, abridged
 from csgpt.script import Script, read_script, read_script_file
 from csgpt.script.writer import write_script
@@ -45,9 +48,6 @@ def _is_text(source: str) -> bool:
 
 
 def _converted(path: Path) -> Script:
-    from csgpt.convert.isolated import convert_isolated
-    from csgpt.dataset.canonical import at_origin
-
     return read_script(write_script(at_origin(convert_isolated(path))), str(path))
 
 
@@ -144,8 +144,6 @@ def check_input(cells: Sequence[Cell], source: str) -> None:
         CsgptError: the cells are not a valid part, or cannot be checked; the error lists what is
             wrong (cells numbered as in the prompt) and names ``source``.
     """
-    from csgpt.convert.verify import check_cells  # the core, or the CAD kernel for general planes
-
     try:
         report = check_cells(cells, contacts=False)
     except CsgptError as e:

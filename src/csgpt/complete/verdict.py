@@ -55,7 +55,7 @@ def judge(text: str, context: Script, reuse: Sequence[Surface], finished: bool =
         reuse: the surfaces the completion must use.
         finished: whether the model ended it (False: it ran into the token limit).
     """
-    from csgpt.convert.verify import check_cells  # the core, or the CAD kernel for general planes
+    from csgpt.cad.checks import check_cells  # the core, or the CAD kernel for general planes
 
     if not finished:
         return Verdict(None, {"parses": False}, ("it did not end within the token limit",))
@@ -157,7 +157,7 @@ def cell_fault(cell: Cell, before: Sequence[Cell]) -> CellFault | None:
 
 
 def _kernel_fault(cell: Cell, before: Sequence[Cell]) -> CellFault | None:
-    from csgpt.convert.verify import check_cells
+    from csgpt.cad.checks import check_cells
 
     report = check_cells([*before, cell])
     n = len(before)

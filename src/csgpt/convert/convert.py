@@ -36,6 +36,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
+from csgpt.cad.checks import KernelCells, cell_volumes, check_cells, open_sides
 from csgpt.convert.geouned_cells import project_cells
 from csgpt.convert.geouned_repair import continue_tangent_faces, separate_solids
 from csgpt.convert.geouned_run import (
@@ -48,7 +49,6 @@ from csgpt.convert.geouned_run import (
 from csgpt.convert.geouned_script import GeounedScript, read_geouned_script
 from csgpt.convert.step_file import SUPPORTED_FACES, StepSolid, read_step, union_volume, unsupported_faces
 from csgpt.convert.step_text import scan_step
-from csgpt.convert.verify import KernelCells, cell_volumes, check_cells, open_sides
 from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import XPlane, YPlane, ZPlane

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from csgpt.convert.verify import KernelCells, cell_volumes, check_cells
+from csgpt.cad.checks import KernelCells, cell_volumes, check_cells
 from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import AxisCylinder, AxisPlane, XPlane, YPlane, ZPlane, other_axes

@@ -19,7 +19,7 @@ For an input I, its ground truth G and a completion:
 
 A completion that does not read has every boolean ``False``, ``iou`` and the cell share ``None``,
 ``generated_cells`` ``None`` and the reader's message in ``error``. Cells with general planes
-are checked on the CAD kernel (:func:`csgpt.convert.verify.check_cells`); where the kernel is not
+are checked on the CAD kernel (:func:`csgpt.cad.checks.check_cells`); where the kernel is not
 installed or fails, the geometric booleans are ``None`` and ``notes`` says why.
 """
 
@@ -28,6 +28,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+from csgpt.cad.checks import check_cells
 from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell
 from csgpt.csg.checks import PartCheck, check_part
@@ -63,8 +64,6 @@ def check_geometry(cells: Sequence[Cell]) -> tuple[PartCheck | None, str, str]:
     if all(c.core_supported for c in cells):
         return check_part(cells), "core", ""
     try:
-        from csgpt.convert.verify import check_cells
-
         return check_cells(cells), "kernel", ""
     except ImportError as e:
         return None, "kernel", f"general cylinders need the CAD kernel (pip install 'csgpt[cad]'): {e}"

@@ -1,6 +1,6 @@
 """Parts the page can open: bundled examples, uploaded scripts (parsed, never run) and STEP files.
 
-Every part is checked exactly first (:func:`csgpt.convert.verify.check_cells`): a part with an
+Every part is checked exactly first (:func:`csgpt.cad.checks.check_cells`): a part with an
 unbounded or empty cell, or with cells that overlap, is refused with what is wrong, since no
 completion of it could pass the checks. It is then brought to the script format's canonical form
 (written by :func:`csgpt.script.write_script` and read back), so the surface names the page
@@ -17,9 +17,9 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from csgpt.cad.checks import check_cells
 from csgpt.convert.convert import ConvertOptions
 from csgpt.convert.isolated import SINGLE_FILE
-from csgpt.convert.verify import check_cells
 from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell
 from csgpt.csg.volume import is_bounded
