@@ -36,6 +36,9 @@ from typing import Any, TypeVar
 
 import numpy as np
 
+from csgpt.cad.checks import check_cells
+from csgpt.convert.convert import PART_LIMITS
+from csgpt.convert.runner import MANIFEST, read_manifest
 from csgpt.csg.cells import Cell
 from csgpt.dataset.canonical import at_origin, signature
 from csgpt.dataset.orderings import VARIANTS, Variant, splits
@@ -177,9 +180,6 @@ def load_parts(parts_dir: str | Path, skipped: list[Skipped] | None = None) -> l
     Raises:
         CsgptError: the folder has no manifest; without ``skipped``, a bad part.
     """
-    from csgpt.convert.convert import PART_LIMITS
-    from csgpt.convert.runner import MANIFEST, read_manifest
-
     folder = Path(parts_dir)
     if not (folder / MANIFEST).is_file():
         raise CsgptError(f"{folder}: no {MANIFEST}; make the parts with `csgpt convert STEP... -o {folder}`")
@@ -207,15 +207,11 @@ def load_parts(parts_dir: str | Path, skipped: list[Skipped] | None = None) -> l
 
 def _steps_of(folder: Path) -> dict[str, str]:
     """The STEP file each converted part came from, by part id (from the convert manifest)."""
-    from csgpt.convert.runner import read_manifest
-
     return {r["part_id"]: str(r["source"]) for r in read_manifest(folder, []) if r["status"] == "converted"}
 
 
 def _checked(cells: Sequence[Cell]) -> Any:
     """The part's check (:class:`~csgpt.csg.PartCheck`); raises when its cells are bad."""
-    from csgpt.convert.verify import check_cells
-
     report = check_cells(cells)
     if not report.cells_valid:
         bad = [f"C{i + 1}" for i, (v, b) in enumerate(zip(report.volumes, report.bounded)) if not b or v <= 0.0]
