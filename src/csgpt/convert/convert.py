@@ -34,7 +34,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 from csgpt.cad.checks import KernelCells, cell_volumes, check_cells, open_sides
 from csgpt.convert.geouned_cells import project_cells
@@ -59,7 +59,9 @@ __all__ = [
     "MIN_SIZE",
     "PART_LIMITS",
     "REASONS",
+    "Reason",
     "SURFACE_FILTERS",
+    "Status",
     "ConversionRecord",
     "ConvertOptions",
     "Surfaces",
@@ -81,7 +83,7 @@ MIN_SIZE = 0.1
 tolerance (1e-6 mm^3) and the script format's 6 decimals. A part that small, or one that reaches
 past the reader's bound on numbers, has a wrong length unit more often than not."""
 
-REASONS = (
+Reason = Literal[
     "unreadable",
     "out_of_range",
     "unsupported_surface",
@@ -94,8 +96,14 @@ REASONS = (
     "reader_refused",
     "timeout",
     "crash",
-)
-"""Every reason a file can be rejected for, as the manifest spells it."""
+]
+"""A reason a file can be rejected for, as the manifest spells it."""
+
+REASONS: tuple[Reason, ...] = get_args(Reason)
+"""Every reason a file can be rejected for."""
+
+Status = Literal["converted", "rejected"]
+"""What became of an input file, as the manifest spells it."""
 
 SOLIDS_OVERLAP = 1e-6
 """A STEP file's solids overlap when their union is smaller than their sum by this, relative (the
@@ -148,8 +156,8 @@ class ConversionRecord:
 
     source: str
     part_id: str
-    status: str  # "converted" or "rejected"
-    reason: str | None = None
+    status: Status
+    reason: Reason | None = None
     detail: str = ""
     cells: int | None = None
     cad_volume: float | None = None
@@ -174,7 +182,7 @@ def part_id(path: str | Path) -> str:
 
 
 class _Rejected(Exception):
-    def __init__(self, reason: str, detail: str, cells: int | None = None) -> None:
+    def __init__(self, reason: Reason, detail: str, cells: int | None = None) -> None:
         self.reason, self.detail, self.cells = reason, detail, cells
 
 

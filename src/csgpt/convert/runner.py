@@ -23,7 +23,7 @@ from multiprocessing.connection import Connection, wait
 from pathlib import Path
 from typing import Any
 
-from csgpt.convert.convert import ConversionRecord, ConvertOptions, convert_one, part_id
+from csgpt.convert.convert import ConversionRecord, ConvertOptions, Reason, convert_one, part_id
 
 __all__ = ["ConvertSummary", "convert_all", "read_jsonl", "read_manifest", "step_files"]
 
@@ -189,7 +189,7 @@ class _Pool:
                     del busy[i]
                     yield self._failed(i, source, "timeout", f"over {self.options.time_limit:g} s", start)
 
-    def _failed(self, i: int, source: Path, reason: str, detail: str, start: float) -> dict[str, Any]:
+    def _failed(self, i: int, source: Path, reason: Reason, detail: str, start: float) -> dict[str, Any]:
         process, conn = self.slots[i]  # type: ignore[misc]
         process.kill()
         process.join()
