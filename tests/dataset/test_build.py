@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 from csgpt.csg import check_part
+from csgpt.csg.aligned import bounding_box
 from csgpt.csg.transform import AXIS_SYMMETRIES, map_cells
 from csgpt.dataset.build import DatasetOptions, build_dataset, in_test_split, iter_rows
-from csgpt.dataset.canonical import bounding_box, signature
+from csgpt.dataset.canonical import signature
 from csgpt.examples import EXAMPLES
 from csgpt.script import read_completion, read_script
 from tests.helpers import write_parts_dir

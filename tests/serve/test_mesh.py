@@ -7,8 +7,8 @@ import base64
 import numpy as np
 import pytest
 
+from csgpt.cad.tessellate import default_tolerance
 from csgpt.examples import EXAMPLES
-from csgpt.render.tessellate import default_tolerance
 from csgpt.serve.mesh import NO_SURFACE, mesh_payload, surface_distance
 from csgpt.serve.parts import example_part, script_part
 

@@ -12,16 +12,16 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from csgpt.cad.solids import part_solid, shape_volume
+from csgpt.cad.tessellate import ANGULAR_DEFLECTION, cell_meshes, default_tolerance
 from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell
 from csgpt.csg.volume import cell_volume
 from csgpt.errors import CsgptError, GeometryError
-
-if TYPE_CHECKING:
-    from csgpt.render.tessellate import Mesh
+from csgpt.render.glb import write_glb as write_meshes
+from csgpt.render.mesh import Mesh
+from csgpt.render.views import INPUT_COLOR, OUTPUT_COLORS
 
 __all__ = [
     "FORMATS",
@@ -43,7 +43,7 @@ STEP_VOLUME_TOLERANCE = 1e-6
 
 MESH_VOLUME_TOLERANCE = 1e-2
 """The same for a mesh: its polygons cut round faces short, by up to 0.7% of a circle's area at
-the angular deflection the meshes are made with (:data:`csgpt.render.tessellate.ANGULAR_DEFLECTION`)."""
+the angular deflection the meshes are made with (:data:`csgpt.cad.tessellate.ANGULAR_DEFLECTION`)."""
 
 
 def _quiet() -> None:
@@ -103,8 +103,6 @@ def write_stl(cells: Sequence[Cell], path: str | Path, tolerance: float = 0.05) 
     from OCP.BRepMesh import BRepMesh_IncrementalMesh
     from OCP.StlAPI import StlAPI_Writer
 
-    from csgpt.render.tessellate import ANGULAR_DEFLECTION
-
     shape = part_solid(cells)
     BRepMesh_IncrementalMesh(shape, tolerance, False, ANGULAR_DEFLECTION, True)
     out = Path(path)
@@ -148,10 +146,6 @@ def _glb(
     names: Sequence[str] | None,
     tolerance: float | None,
 ) -> list[Mesh]:
-    from csgpt.render.glb import write_glb as write_meshes
-    from csgpt.render.tessellate import cell_meshes
-    from csgpt.render.views import OUTPUT_COLORS
-
     meshes = cell_meshes(cells, tolerance)
     colors = [OUTPUT_COLORS[0]] * len(cells) if colors is None else colors
     names = [f"C{i + 1}" for i in range(len(cells))] if names is None else names
@@ -223,8 +217,6 @@ def export_part(
         GeometryError: a cell is unbounded, or the kernel failed to build the solids.
         UnsupportedSurfaceError: a cell has a general (tilted) cylinder.
     """
-    from csgpt.render.views import INPUT_COLOR, OUTPUT_COLORS
-
     out = Path(path)
     kind = FORMATS.get(out.suffix.lower())
     if kind is None:
@@ -237,8 +229,6 @@ def export_part(
     if kind == "step":
         write_step(cells, out)
         return ExportReport(out, kind, len(cells), volume, shape_volume(read_step(out)), STEP_VOLUME_TOLERANCE)
-
-    from csgpt.render.tessellate import default_tolerance
 
     chord = default_tolerance(cells)
     if kind == "stl":

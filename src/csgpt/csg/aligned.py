@@ -4,6 +4,7 @@ and the half-spaces of its tilted planes."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -12,7 +13,18 @@ from csgpt.csg.polytope import Tilt, corners, polytope_box
 from csgpt.csg.surfaces import AxisCylinder, AxisPlane, Plane, other_axes
 from csgpt.errors import GeometryError, UnsupportedSurfaceError
 
-__all__ = ["AlignedCell", "Box", "Circle", "Tilt", "align", "axis_box", "plane_bounds", "pruned", "tilt_of"]
+__all__ = [
+    "AlignedCell",
+    "Box",
+    "Circle",
+    "Tilt",
+    "align",
+    "axis_box",
+    "bounding_box",
+    "plane_bounds",
+    "pruned",
+    "tilt_of",
+]
 
 _AXIS_LIKE = 1e-12
 """A unit normal whose other components are all below this is taken for the axis itself."""
@@ -167,6 +179,18 @@ def axis_box(cell: Cell) -> Box:
     """The box of the cell's planes and inside cylinders; general cylinders only cut it further."""
     planes, tilted = _split(cell)
     return AlignedCell(planes, _circles(cell, -1), (), tilted).box
+
+
+def bounding_box(cells: Sequence[Cell]) -> tuple[list[float], list[float]]:
+    """The box around the part, from its axis-aligned surfaces (general planes only cut it further)."""
+    lo, hi = [math.inf] * 3, [-math.inf] * 3
+    for cell in cells:
+        for axis, (a, b) in enumerate(axis_box(cell)):
+            if math.isfinite(a):
+                lo[axis] = min(lo[axis], a)
+            if math.isfinite(b):
+                hi[axis] = max(hi[axis], b)
+    return [x if math.isfinite(x) else 0.0 for x in lo], [x if math.isfinite(x) else 0.0 for x in hi]
 
 
 @lru_cache(maxsize=8192)

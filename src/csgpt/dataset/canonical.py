@@ -8,31 +8,18 @@ its largest extent to 1, and takes the smallest canonical text over the 48 symme
 from __future__ import annotations
 
 import hashlib
-import math
 from collections.abc import Sequence
 from dataclasses import replace
 
-from csgpt.csg.aligned import axis_box
+from csgpt.csg.aligned import bounding_box
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import parameters
 from csgpt.csg.transform import AXIS_SYMMETRIES, map_cells
 from csgpt.script.writer import DECIMALS
 
-__all__ = ["at_origin", "bounding_box", "signature"]
+__all__ = ["at_origin", "signature"]
 
 SIGNATURE_DECIMALS = 6
-
-
-def bounding_box(cells: Sequence[Cell]) -> tuple[list[float], list[float]]:
-    """The box around the part, from its axis-aligned surfaces (general planes only cut it further)."""
-    lo, hi = [math.inf] * 3, [-math.inf] * 3
-    for cell in cells:
-        for axis, (a, b) in enumerate(axis_box(cell)):
-            if math.isfinite(a):
-                lo[axis] = min(lo[axis], a)
-            if math.isfinite(b):
-                hi[axis] = max(hi[axis], b)
-    return [x if math.isfinite(x) else 0.0 for x in lo], [x if math.isfinite(x) else 0.0 for x in hi]
 
 
 def at_origin(cells: Sequence[Cell]) -> tuple[Cell, ...]:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from csgpt.render.tessellate import Mesh
+from csgpt.render.mesh import Mesh
 
 __all__ = ["encode_glb", "write_glb"]
 

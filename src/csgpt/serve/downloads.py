@@ -60,7 +60,7 @@ def write_download(fmt: str, stem: str, script: str, cells: Sequence[Cell]) -> D
         CsgptError: an unknown format, or the kernel could not write the file.
     """
     from csgpt.cad.export import write_step, write_stl
-    from csgpt.render.tessellate import default_tolerance
+    from csgpt.cad.tessellate import default_tolerance
 
     if fmt not in FORMATS:
         raise CsgptError(f"no download format {fmt!r}; use one of {', '.join(FORMATS)}")

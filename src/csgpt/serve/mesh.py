@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from csgpt.cad.tessellate import ANGULAR_DEFLECTION, default_tolerance, shape_mesh
 from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import AxisCylinder, AxisPlane, Cylinder, Plane, Surface, parameters
 from csgpt.errors import CsgptError
@@ -108,7 +109,6 @@ def cell_face_meshes(cells: Sequence[Cell], tolerance: float | None = None) -> l
     from OCP.BRepMesh import BRepMesh_IncrementalMesh
 
     from csgpt.cad.solids import cell_solid, world_box
-    from csgpt.render.tessellate import ANGULAR_DEFLECTION, default_tolerance, shape_mesh
 
     world = world_box(cells)
     chord = default_tolerance(cells) if tolerance is None else tolerance

@@ -2,53 +2,32 @@
 
 Each cell's solid (:func:`csgpt.cad.solids.cell_solid`, all cut at one world box) is meshed by
 the kernel's ``BRepMesh`` within a chord deviation; the mesh keeps the kernel's normals, so round
-faces shade smoothly in a viewer. Used for GLB files (:mod:`csgpt.render.glb`), not for the
-pictures, which cast rays through the exact cells instead.
+faces shade smoothly in a viewer. Used for GLB and STL files (:mod:`csgpt.render.glb`,
+:mod:`csgpt.cad.export`) and the web page, not for the pictures, which cast rays through the
+exact cells instead.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
+from csgpt.csg.aligned import bounding_box
 from csgpt.csg.cells import Cell
 from csgpt.errors import CsgptError
+from csgpt.render.mesh import Mesh
 
-__all__ = ["ANGULAR_DEFLECTION", "Mesh", "cell_meshes", "default_tolerance", "shape_mesh"]
+__all__ = ["ANGULAR_DEFLECTION", "cell_meshes", "default_tolerance", "shape_mesh"]
 
 ANGULAR_DEFLECTION = 0.2
 """Largest angle between the normals of neighbouring triangles on a round face (radians)."""
 
 
-@dataclass(frozen=True)
-class Mesh:
-    """Triangles with per-vertex normals (mm), outward and counter-clockwise seen from outside.
-
-    Attributes:
-        vertices: ``(n, 3)`` float32 positions.
-        normals: ``(n, 3)`` float32 unit normals.
-        triangles: ``(m, 3)`` uint32 vertex indices.
-    """
-
-    vertices: NDArray[np.float32]
-    normals: NDArray[np.float32]
-    triangles: NDArray[np.uint32]
-
-    @property
-    def volume(self) -> float:
-        """The enclosed volume (divergence theorem over the triangles): a check of the mesh."""
-        a, b, c = (self.vertices[self.triangles[:, k]].astype(float) for k in range(3))
-        return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
-
-
 def default_tolerance(cells: Sequence[Cell]) -> float:
     """A chord deviation of 0.05% of the part's bounding-box diagonal, at least 0.001 mm."""
-    from csgpt.dataset.canonical import bounding_box
-
     lo, hi = bounding_box(cells)
     return max(1e-3, 5e-4 * math.dist(lo, hi))
 
