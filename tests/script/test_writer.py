@@ -11,7 +11,7 @@ from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.shapes import box
 from csgpt.csg.surfaces import Plane, YPlane, ZPlane
 from csgpt.examples import EXAMPLES
-from csgpt.script import format_number, read_completion, read_script, write_pair, write_script
+from csgpt.script import canonical_script, format_number, read_completion, read_script, write_pair, write_script
 from csgpt.script.writer import canonical_cell, canonical_surface
 
 GOLDEN = Path(__file__).parent / "golden"
@@ -33,6 +33,15 @@ def test_writer_matches_the_golden_files():
         (GOLDEN / "chamfered_block_input.py").read_text(),
         (GOLDEN / "chamfered_block_output.py").read_text(),
     )
+
+
+def test_canonical_script_is_the_written_text_read_back():
+    cells = EXAMPLES["boss_plate"]().cells
+    reuse = (cells[0].surfaces[0],)
+    script, text = canonical_script(cells, reuse, "<again>")
+    assert text == write_script(cells, reuse)
+    assert script == read_script(text, "<again>")
+    assert script.reuse == (script.names["S1"],)
 
 
 def test_general_planes_are_written_in_canonical_form():

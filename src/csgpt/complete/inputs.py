@@ -21,7 +21,7 @@ from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import Surface
 from csgpt.dataset.canonical import at_origin
 from csgpt.errors import CsgptError, ScriptError, abridged
-from csgpt.script import Script, read_script, read_script_file
+from csgpt.script import Script, canonical_script, read_script, read_script_file
 from csgpt.script.writer import write_script
 
 __all__ = ["STEP_SUFFIXES", "check_input", "prompted_input", "read_input", "reuse_surfaces", "source_name"]
@@ -48,7 +48,7 @@ def _is_text(source: str) -> bool:
 
 
 def _converted(path: Path) -> Script:
-    return read_script(write_script(at_origin(convert_isolated(path))), str(path))
+    return canonical_script(at_origin(convert_isolated(path)), source=str(path))[0]
 
 
 def read_input(source: Script | str | Path) -> Script:
@@ -114,15 +114,15 @@ def prompted_input(script: Script, reuse: tuple[Surface, ...], source: str) -> t
     idle = [n for n, s in script.names.items() if s in reuse and s not in used]
     if idle:
         raise CsgptError(f"reuse surfaces {', '.join(idle)} are defined but no cell of the input uses them")
-    text = write_script(script.cells, reuse)
     try:
-        return read_script(text, f"{source} (written again)"), text
+        return canonical_script(script.cells, reuse, f"{source} (written again)")
     except ScriptError as e:
-        raise CsgptError(_rewrite_refused(script, text, e, source)) from None
+        raise CsgptError(_rewrite_refused(script, reuse, e, source)) from None
 
 
-def _rewrite_refused(script: Script, text: str, error: ScriptError, source: str) -> str:
+def _rewrite_refused(script: Script, reuse: tuple[Surface, ...], error: ScriptError, source: str) -> str:
     """Why the rewritten input does not read back, naming the surface by its name in the input."""
+    text = write_script(script.cells, reuse)
     lines = text.splitlines()
     line = lines[error.line - 1] if 0 < error.line <= len(lines) else ""
     m = _SURFACE_LINE.match(line)

@@ -3,7 +3,7 @@
 Every part is checked exactly first (:func:`csgpt.cad.checks.check_cells`): a part with an
 unbounded or empty cell, or with cells that overlap, is refused with what is wrong, since no
 completion of it could pass the checks. It is then brought to the script format's canonical form
-(written by :func:`csgpt.script.write_script` and read back), so the surface names the page
+(written and read back by :func:`csgpt.script.canonical_script`), so the surface names the page
 shows are the names the completion sees. A script's ``# reuse:`` and ``# text:`` lines, if it has them, become
 the page's first picks and text. A STEP file is converted by :mod:`csgpt.convert` in a worker
 process under a time limit, in a temporary folder of the server's own; nothing a request names
@@ -25,7 +25,7 @@ from csgpt.csg.cells import Cell
 from csgpt.csg.volume import is_bounded
 from csgpt.errors import CsgptError
 from csgpt.examples import EXAMPLES
-from csgpt.script import Limits, Script, read_script, write_script
+from csgpt.script import Limits, Script, canonical_script, read_script
 from csgpt.serve.jobs import Report
 from csgpt.serve.mesh import KERNEL_LOCK
 
@@ -142,8 +142,7 @@ def _canonical(script: Script, name: str) -> LoadedPart:
     problems = part_problems(script.cells)
     if problems:
         raise InvalidPart(name, problems)
-    text = write_script(script.cells)
-    canonical = read_script(text, name)
+    canonical, text = canonical_script(script.cells, source=name)
     by_surface = {s: n for n, s in canonical.names.items()}  # the writer names each surface once
     picked = tuple(dict.fromkeys(by_surface[s] for s in script.reuse if s in by_surface))
     return LoadedPart(name, canonical, text, picked, script.text)
