@@ -23,5 +23,5 @@ cp "$WORK"/data/*.parquet "$WORK/data/dataset.json" "$WORK/data-text/"
 "$BIN/csgpt" evaluate --model "$WORK/model-notext" --text-model "$WORK/model-text" --data "$WORK/data-text" \
     --limit 60 -o "$WORK/eval"
 
-"$BIN/python" -m csgpt.train.ship "$WORK/model-notext" "$MODELS/no-text" --evaluation "$WORK/eval"
-"$BIN/python" -m csgpt.train.ship "$WORK/model-text" "$MODELS/text" --evaluation "$WORK/eval"
+"$BIN/python" -m csgpt.evaluate.ship "$WORK/model-notext" "$MODELS/no-text" --evaluation "$WORK/eval"
+"$BIN/python" -m csgpt.evaluate.ship "$WORK/model-text" "$MODELS/text" --evaluation "$WORK/eval"

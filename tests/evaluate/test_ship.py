@@ -13,7 +13,7 @@ def test_a_shipped_model_carries_its_evaluation_and_completes(data_dir, model_di
     from csgpt.complete import load_model
     from csgpt.errors import CsgptError
     from csgpt.evaluate.run import EvaluateOptions, evaluate
-    from csgpt.train.ship import ship_model
+    from csgpt.evaluate.ship import ship_model
 
     evaluate(
         data_dir,

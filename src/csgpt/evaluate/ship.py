@@ -4,7 +4,7 @@ Copies weights, configs and tokenizer of a ``csgpt train`` folder (not its check
 ``csgpt.json`` the Table 1 numbers that ``csgpt evaluate`` measured for it, and writes
 ``README.md``: data, configuration, tokens seen, training time and those numbers.
 
-    python -m csgpt.train.ship MODEL_DIR DEST --evaluation EVAL_DIR [--tag no_text]
+    python -m csgpt.evaluate.ship MODEL_DIR DEST --evaluation EVAL_DIR [--tag no_text]
 """
 
 from __future__ import annotations
@@ -17,6 +17,9 @@ from pathlib import Path
 from typing import Any
 
 from csgpt.errors import CsgptError
+from csgpt.evaluate.report import table1
+from csgpt.evaluate.run import RECORDS
+from csgpt.evaluate.summary import summarize
 from csgpt.train.model_card import MODEL_CARD, read_model_card
 
 __all__ = ["SHIPPED_FILES", "ship_model"]
@@ -34,9 +37,6 @@ SHIPPED_FILES = (
 
 
 def _evaluation(folder: Path, tag: str) -> dict[str, Any]:
-    from csgpt.evaluate.run import RECORDS
-    from csgpt.evaluate.summary import summarize
-
     records = [json.loads(line) for line in (folder / RECORDS).read_text().splitlines()]
     mine = [r for r in records if r["model"] == tag]
     if not mine:
@@ -47,8 +47,6 @@ def _evaluation(folder: Path, tag: str) -> dict[str, Any]:
 
 
 def _card_text(card: dict[str, Any]) -> str:
-    from csgpt.evaluate.report import table1
-
     config, training, data = card["config"], card["training"], card.get("data", {})
     evaluation = card.get("evaluation")
     lines = [
