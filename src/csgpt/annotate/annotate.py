@@ -21,9 +21,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from csgpt.annotate.describe import describe
 from csgpt.annotate.vlm import Cache, EndpointError, VlmClient, VlmOptions
 from csgpt.errors import CsgptError
-from csgpt.render.views import RenderOptions
+from csgpt.render.png import encode_png
+from csgpt.render.views import RenderOptions, render
+from csgpt.script import read_completion, read_script
 
 __all__ = ["ANNOTATORS", "AnnotateOptions", "AnnotateReport", "annotate_dataset", "annotate_row"]
 
@@ -107,8 +110,6 @@ class _Result:
 
 
 def _cells(row: dict[str, Any]) -> tuple[Any, Any]:
-    from csgpt.script import read_completion, read_script
-
     where = f"{row.get('part_id', '?')}"
     script = read_script(row["input"], source=f"{where} input")
     completion = read_completion(row["output"], script, source=f"{where} output")
@@ -121,7 +122,6 @@ def annotate_row(row: dict[str, Any]) -> str:
     Raises:
         CsgptError: a script is unreadable, or its output cannot be described.
     """
-    from csgpt.annotate.describe import describe
 
     input_cells, output_cells = _cells(row)
     return describe(input_cells, output_cells)
@@ -146,9 +146,6 @@ class _Vlm:
         self.client = VlmClient(options.vlm)
 
     def __call__(self, row: dict[str, Any]) -> _Result:
-        from csgpt.render.png import encode_png
-        from csgpt.render.views import render
-
         try:
             input_cells, output_cells = _cells(row)
             image = encode_png(render(input_cells, output_cells, self.options.render))

@@ -28,6 +28,7 @@ from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell
 from csgpt.csg.checks import Pair, PartCheck, check_part, components
 from csgpt.csg.surfaces import AxisCylinder
+from csgpt.csg.volume import cell_volume
 from csgpt.errors import GeometryError
 
 __all__ = ["CELL_SAMPLES", "PAIR_SAMPLES", "PLAUSIBLE", "KernelCells", "cell_volumes", "check_cells", "open_sides"]
@@ -187,7 +188,6 @@ def cell_volumes(cells: Sequence[Cell], kernel: KernelCells | None = None) -> li
     Raises:
         GeometryError: the kernel cannot tell a cell's volume.
     """
-    from csgpt.csg.volume import cell_volume
 
     volumes = [cell_volume(c) if c.core_supported else math.nan for c in cells]
     if any(math.isnan(v) for v in volumes):

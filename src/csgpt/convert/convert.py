@@ -53,6 +53,7 @@ from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import XPlane, YPlane, ZPlane
 from csgpt.errors import CsgptError, ScriptError
+from csgpt.script import read_script, write_script
 from csgpt.script.reader import Limits
 
 __all__ = [
@@ -285,7 +286,6 @@ def _read_back(cells: Sequence[Cell], source: str) -> tuple[str, tuple[Cell, ...
     Raises:
         _Rejected: the reader refuses the script (``reader_refused``).
     """
-    from csgpt.script import read_script, write_script
 
     try:
         text = write_script(cells)

@@ -12,8 +12,10 @@ from importlib.util import find_spec
 from pathlib import Path
 
 from csgpt.convert.convert import ConvertOptions
+from csgpt.convert.runner import convert_all, read_manifest
 from csgpt.csg.cells import Cell
 from csgpt.errors import CsgptError
+from csgpt.script import read_script_file
 from csgpt.script.reader import Limits
 
 __all__ = ["SINGLE_FILE", "convert_isolated"]
@@ -35,8 +37,6 @@ def convert_isolated(
     Raises:
         CsgptError: FreeCAD or GEOUNED is missing, or the file was rejected (with the converter's reason).
     """
-    from csgpt.convert.runner import convert_all, read_manifest
-    from csgpt.script import read_script_file
 
     shown = name or str(path)
     missing = [m for m in ("FreeCAD", "geouned") if find_spec(m) is None]  # looked up, not imported, here

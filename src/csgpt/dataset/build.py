@@ -44,6 +44,7 @@ from csgpt.dataset.canonical import at_origin, signature
 from csgpt.dataset.orderings import VARIANTS, Variant, splits
 from csgpt.dataset.shards import iter_rows, write_shards
 from csgpt.dataset.sources import Source, copies, parse_sources
+from csgpt.dataset.stats import write_source_cell_count_figure
 from csgpt.dataset.subparts import draw_subparts, induced_edges
 from csgpt.errors import CsgptError
 from csgpt.script import read_script_file, write_pair
@@ -571,7 +572,6 @@ def _write_figures(out: Path, summary: DatasetSummary) -> None:
     The test split's figure is ``parts_by_cells_heldout.png``: a name holding ``test`` or ``train``
     would be taken for a shard by ``datasets.load_dataset``.
     """
-    from csgpt.dataset.stats import write_source_cell_count_figure
 
     def by_source(splits: Sequence[str]) -> dict[str, dict[int, int]]:
         counts: dict[str, dict[int, int]] = {}

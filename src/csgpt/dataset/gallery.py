@@ -16,6 +16,8 @@ import numpy as np
 
 from csgpt.dataset.shards import iter_rows
 from csgpt.errors import CsgptError
+from csgpt.render import RenderOptions, render, write_png
+from csgpt.script import read_script
 
 __all__ = ["write_gallery"]
 
@@ -32,8 +34,6 @@ def write_gallery(
     Raises:
         CsgptError: the dataset has no sub-part of the sources asked for.
     """
-    from csgpt.render import RenderOptions, render, write_png
-    from csgpt.script import read_script
 
     folder = Path(data_dir)
     units = json.loads((folder / "dataset.json").read_text())["parts"]

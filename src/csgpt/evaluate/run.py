@@ -18,8 +18,13 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from csgpt.complete import complete, load_model
 from csgpt.complete.settings import DecodingConfig
+from csgpt.dataset.build import iter_rows
 from csgpt.errors import CsgptError
+from csgpt.evaluate.metrics import pair_metrics
+from csgpt.evaluate.report import write_report
+from csgpt.evaluate.summary import summarize
 
 __all__ = ["RECORDS", "EvaluateOptions", "evaluate", "select_rows"]
 
@@ -71,7 +76,6 @@ class EvaluateOptions:
 
 def select_rows(data_dir: Path, options: EvaluateOptions) -> list[tuple[int, dict[str, Any]]]:
     """The pairs to evaluate, with their index in the split: all, or ``limit`` of them drawn with the seed."""
-    from csgpt.dataset.build import iter_rows
 
     rows = list(iter_rows(data_dir, options.split))
     if not rows:
@@ -134,9 +138,6 @@ def _start(out: Path, run: dict[str, Any]) -> dict[tuple[str, int], dict[str, An
 
 
 def _measure(row: dict[str, Any], index: int, tag: str, loaded: Any, options: EvaluateOptions) -> dict[str, Any]:
-    from csgpt.complete import complete
-    from csgpt.evaluate.metrics import pair_metrics
-
     text = (row.get("text") or "").strip() or None if loaded.with_text else None
     start = time.perf_counter()
     decoding = options.decoding.with_changes(seed=options.decoding.seed + index)
@@ -187,10 +188,6 @@ def evaluate(
         CsgptError: bad options, no pairs, a missing model, or a folder holding another run.
     """
     from tqdm import tqdm
-
-    from csgpt.complete import load_model
-    from csgpt.evaluate.report import write_report
-    from csgpt.evaluate.summary import summarize
 
     options.check()
     data, out = Path(data_dir), Path(out_dir)

@@ -46,12 +46,14 @@ from starlette.exceptions import HTTPException
 
 from csgpt.complete.settings import DecodingConfig
 from csgpt.errors import CsgptError, ScriptError
+from csgpt.render.views import INPUT_COLOR, OUTPUT_COLORS
 from csgpt.script import Script, read_script
 from csgpt.serve import page
 from csgpt.serve.body_limit import BodyLimit
 from csgpt.serve.completion import Completer, CompletionOutcome
 from csgpt.serve.downloads import FORMATS, write_download
 from csgpt.serve.jobs import Job, JobQueue, QueueFull, Report
+from csgpt.serve.mesh import mesh_payload
 from csgpt.serve.parts import (
     LoadedPart,
     UploadLimits,
@@ -128,9 +130,6 @@ def _error(status: int, message: str) -> JSONResponse:
 
 
 def _part_result(part: LoadedPart) -> dict[str, Any]:
-    from csgpt.render.views import INPUT_COLOR
-    from csgpt.serve.mesh import mesh_payload
-
     cells = part.script.cells
     return {
         "kind": "part",
@@ -144,9 +143,6 @@ def _part_result(part: LoadedPart) -> dict[str, Any]:
 
 
 def _completion_result(outcome: CompletionOutcome, name: str, reuse: list[str], text: str | None) -> dict[str, Any]:
-    from csgpt.render.views import INPUT_COLOR, OUTPUT_COLORS
-    from csgpt.serve.mesh import mesh_payload
-
     inputs = outcome.input.cells
     added = outcome.completion.cells if outcome.completion is not None else ()
     names = outcome.completion.names if outcome.completion is not None else outcome.input.names

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from csgpt.cad.tessellate import default_tolerance
 from csgpt.csg.cells import Cell
 from csgpt.errors import CsgptError
 from csgpt.serve.mesh import KERNEL_LOCK
@@ -60,7 +61,6 @@ def write_download(fmt: str, stem: str, script: str, cells: Sequence[Cell]) -> D
         CsgptError: an unknown format, or the kernel could not write the file.
     """
     from csgpt.cad.export import write_step, write_stl
-    from csgpt.cad.tessellate import default_tolerance
 
     if fmt not in FORMATS:
         raise CsgptError(f"no download format {fmt!r}; use one of {', '.join(FORMATS)}")

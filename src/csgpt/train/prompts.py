@@ -22,6 +22,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from csgpt.errors import CsgptError
+from csgpt.examples import EXAMPLES
+from csgpt.script.writer import write_pair
 
 __all__ = [
     "IGNORE_INDEX",
@@ -148,9 +150,6 @@ def format_fingerprint() -> str:
     changes and a test fails until the shipped models are retrained.
     """
     import hashlib
-
-    from csgpt.examples import EXAMPLES
-    from csgpt.script.writer import write_pair
 
     cells = EXAMPLES["manifold"]().cells
     text = "a boss on top"
