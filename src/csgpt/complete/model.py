@@ -15,6 +15,7 @@ from typing import Any
 
 from csgpt.complete.grammar import GrammarLimits, completion_grammar
 from csgpt.errors import CsgptError
+from csgpt.train.model_card import read_model_card
 
 __all__ = ["DEFAULT_MODELS", "LoadedModel", "default_model_dir", "load_model"]
 
@@ -75,8 +76,6 @@ def _load(folder: Path) -> LoadedModel:
     import torch
     import xgrammar
     from transformers import AutoModelForCausalLM, AutoTokenizer
-
-    from csgpt.train.model_card import read_model_card
 
     card = read_model_card(folder)
     try:

@@ -13,6 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from csgpt.complete.complete import Completion
+from csgpt.render.png import write_png
+from csgpt.render.views import render as draw
 
 __all__ = ["OUTPUT_FILES", "completion_report", "write_outputs"]
 
@@ -55,8 +57,6 @@ def write_outputs(result: Completion, folder: str | Path, render: bool = True, s
         CsgptError: no candidate passed (nothing is written), or the picture or STEP could not be made.
     """
     from csgpt.cad.export import export_part
-    from csgpt.render.png import write_png
-    from csgpt.render.views import render as draw
 
     completion = result.completion_script()  # raises when none passed
     out = Path(folder)
