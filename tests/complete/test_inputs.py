@@ -36,6 +36,11 @@ INVALID = {
         f"# reuse: S6\nimport openmc\n{PLANES}C1 = openmc.Cell(region={BOX})\nC2 = openmc.Cell(region=+S6)\n",
         "C2 is unbounded",
     ),
+    "in pieces": (  # a second box 10 mm above the first: the first cells of a real part can be like this
+        f"# reuse: S6\nimport openmc\n{PLANES}S7 = openmc.ZPlane(z0=20.0)\nS8 = openmc.ZPlane(z0=30.0)\n"
+        f"C1 = openmc.Cell(region={BOX})\nC2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S7 & -S8)\n",
+        "its cells are 2 pieces that do not touch (C1 | C2)",
+    ),
 }
 
 

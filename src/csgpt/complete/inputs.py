@@ -138,14 +138,17 @@ def _rewrite_refused(script: Script, reuse: tuple[Surface, ...], error: ScriptEr
 
 
 def check_input(cells: Sequence[Cell], source: str) -> None:
-    """Refuse an input part whose cells are unbounded, empty or overlapping.
+    """Refuse an input part whose cells are unbounded, empty, overlapping or not one piece.
+
+    A part in pieces is refused too: its pieces would stay apart however the completion joins one
+    of them (and `csgpt check` calls such a part invalid).
 
     Raises:
         CsgptError: the cells are not a valid part, or cannot be checked; the error lists what is
             wrong (cells numbered as in the prompt) and names ``source``.
     """
     try:
-        report = check_cells(cells, contacts=False)
+        report = check_cells(cells)
     except CsgptError as e:
         raise CsgptError(f"{source}: the input's cells cannot be checked ({e}); fix the input first") from None
     problems = [f"C{i + 1} is unbounded" for i, bounded in enumerate(report.bounded) if not bounded]
@@ -155,6 +158,9 @@ def check_input(cells: Sequence[Cell], source: str) -> None:
         if bounded and volume <= tolerances.VOLUME
     ]
     problems += [f"C{i + 1} and C{j + 1} overlap by {v:.4g} mm^3" for (i, j), v in report.overlaps.items()]
+    if not problems and not report.connected:
+        pieces = " | ".join(" ".join(f"C{i + 1}" for i in group) for group in report.components[:SHOWN_PROBLEMS])
+        problems.append(f"its cells are {len(report.components)} pieces that do not touch ({pieces})")
     if not problems:
         return
     listed = "; ".join(problems[:SHOWN_PROBLEMS])
