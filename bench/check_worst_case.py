@@ -13,22 +13,16 @@ the work units they spent, against the budget.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
-from csgpt.csg import Cell, Halfspace, check_part, clear_caches
+from csgpt.csg import Cell, check_part, clear_caches
 from csgpt.csg.budget import MAX_CYLINDERS_PER_CELL, MAX_WORK, bounded, spent
-from csgpt.csg.shapes import box, cylinder
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-def crossed_holes(holes_per_axis: int, shift: int) -> Cell:
-    """A 20 mm cube drilled along all three axes by holes that cross one another."""
-    halfspaces = list(box((0, 0, 0), (20, 20, 20)).halfspaces)
-    for axis in range(3):
-        for i in range(holes_per_axis):
-            centre = (3 + 14 * i / max(1, holes_per_axis - 1), 10 + (i + shift) % 3)
-            halfspaces.append(Halfspace(cylinder(axis, centre, 2.5 + 0.3 * i), 1))
-    return Cell(tuple(halfspaces))
+from tests.csg.test_budget import crossed_holes  # noqa: E402  (the test's drilled cube)
 
 
 def timed(name: str, cells: list[Cell], quiet: bool = False) -> tuple[float, str]:
