@@ -1,7 +1,7 @@
 """The checks' worst case within the script reader's limits: refused in bounded time, never run for hours.
 
 Builds parts at the edge of what the reader accepts (100 cells) and of what the checks take
-(:data:`csgpt.csg.budget.MAX_CYLINDERS_PER_CELL` cylinders a cell), every cell drilled by holes
+(:data:`csgpt.csg.work.MAX_CYLINDERS_PER_CELL` cylinders a cell), every cell drilled by holes
 along the three axes that cross one another and every cell overlapping every other, and prints
 the CPU seconds until the checks answer or refuse, with the answer. Also every part of a
 ``csgpt convert`` folder (``--parts``): how many are checked, in how long, and the slowest with
@@ -18,11 +18,11 @@ import time
 from pathlib import Path
 
 from csgpt.csg import Cell, check_part, clear_caches
-from csgpt.csg.budget import MAX_CYLINDERS_PER_CELL, MAX_WORK, bounded, spent
+from csgpt.csg.work import MAX_CYLINDERS_PER_CELL, MAX_WORK, bounded, spent
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from tests.csg.test_budget import crossed_holes  # noqa: E402  (the test's drilled cube)
+from tests.csg.test_work import crossed_holes  # noqa: E402  (the test's drilled cube)
 
 
 def timed(name: str, cells: list[Cell], quiet: bool = False) -> tuple[float, str]:

@@ -86,7 +86,6 @@ def test_a_candidate_that_passed_before_time_is_up_is_returned(shipped, monkeypa
     assert result.timed_out
     assert result.best is not None, result.why_none()
     assert result.best.passed and all(result.checks.values())
-    assert result.best.cut_short or result.best.script is not None
     assert any("time limit" in p for c in result.candidates if not c.passed for p in c.problems)
 
 

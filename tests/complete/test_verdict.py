@@ -83,9 +83,9 @@ def test_a_cell_too_costly_to_judge_is_an_error_the_completion_can_count():
     import pytest
 
     from csgpt.complete.verdict import cell_fault
-    from csgpt.csg.budget import WorkLimitError
     from csgpt.csg.shapes import box
-    from tests.csg.test_budget import crossed_holes
+    from csgpt.csg.work import WorkLimitError
+    from tests.csg.test_work import crossed_holes
 
     with pytest.raises(WorkLimitError, match="cell C1 has 33 cylinders"):
         cell_fault(crossed_holes(11), [box((0, 0, -5), (20, 20, 0))])

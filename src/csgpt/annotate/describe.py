@@ -218,7 +218,7 @@ def describe_cells(input_cells: Sequence[Cell], output_cells: Sequence[Cell]) ->
     Raises:
         CsgptError: the output has no cell of positive volume.
         GeometryError: an output cell is unbounded.
-        UnsupportedSurfaceError: a cell has a general plane or cylinder.
+        UnsupportedSurfaceError: a cell has a general (tilted) cylinder.
     """
     pieces = read_pieces(input_cells, output_cells)
     features = _features(pieces)
@@ -292,6 +292,6 @@ def describe(input_cells: Sequence[Cell], output_cells: Sequence[Cell]) -> str:
     Raises:
         CsgptError: the output has no cell of positive volume.
         GeometryError: an output cell is unbounded.
-        UnsupportedSurfaceError: a cell has a general plane or cylinder.
+        UnsupportedSurfaceError: a cell has a general (tilted) cylinder.
     """
     return describe_cells(input_cells, output_cells).text

@@ -29,7 +29,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from csgpt.csg import tolerances
-from csgpt.csg.aligned import AlignedCell, Circle, align, axis_box
+from csgpt.csg.aligned import AlignedCell, Circle, align
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.contact import contact_area
 from csgpt.csg.surfaces import (
@@ -129,13 +129,15 @@ def _planes_cut_circle(cell: AlignedCell, c: Circle) -> bool:
     )
 
 
-def _tilted_piece(index: int, cell: Cell, volume: float) -> Piece:
-    """A piece of planes, some of them tilted: a wedge, or a box with chamfers and sloped faces."""
-    planes = [h for h in cell.halfspaces if isinstance(h.surface, (AxisPlane, Plane))]
-    axis_planes = [h for h in planes if isinstance(h.surface, AxisPlane)]
-    tilted = [h for h in planes if isinstance(h.surface, Plane)]
-    box = axis_box(Cell(tuple(planes)))
-    lo, hi = [iv[0] for iv in box], [iv[1] for iv in box]
+def _tilted_piece(index: int, cell: Cell, aligned: AlignedCell, volume: float) -> Piece:
+    """A piece of planes, some of them tilted: a wedge, or a box with chamfers and sloped faces.
+
+    Its box is that of all its planes: with no cylinder it lies inside, the aligned cell's box.
+    """
+    axis_planes = [h for h in cell.halfspaces if isinstance(h.surface, AxisPlane)]
+    tilted = [h for h in cell.halfspaces if isinstance(h.surface, Plane)]
+    box = aligned.box
+    lo, hi = _box_of(aligned)
     bounds = [Halfspace(_PLANES[k](lo[k]), 1) for k in range(3)] + [Halfspace(_PLANES[k](hi[k]), -1) for k in range(3)]
     whole = math.prod(b - a for a, b in box)
     if cell_volume(Cell((*axis_planes, *bounds, *tilted))) <= WEDGE * whole:
@@ -154,7 +156,7 @@ def _piece(index: int, cell: Cell) -> Piece:
     volume = cell_volume(cell)
     inside = list(dict.fromkeys(aligned.inside))
     if not inside and any(isinstance(s, Plane) for s in cell.surfaces):
-        return _tilted_piece(index, cell, volume)
+        return _tilted_piece(index, cell, aligned, volume)
     if not inside or _cylinders_cut_nothing(cell, aligned):
         lo, hi = [iv[0] for iv in aligned.planes], [iv[1] for iv in aligned.planes]
         return Piece([index], "box", lo, hi, volume=volume)
@@ -388,7 +390,7 @@ def read_pieces(input_cells: Sequence[Cell], output_cells: Sequence[Cell]) -> li
     Raises:
         CsgptError: the output has no cell of positive volume.
         GeometryError: an output cell is unbounded.
-        UnsupportedSurfaceError: a cell has a general plane or cylinder.
+        UnsupportedSurfaceError: a cell has a general (tilted) cylinder.
     """
     cells = (*input_cells, *output_cells)
     n_in = len(input_cells)

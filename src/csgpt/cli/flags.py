@@ -15,6 +15,8 @@ from collections.abc import Iterable
 from dataclasses import fields
 from typing import Any
 
+from csgpt.complete.settings import flag_name
+
 __all__ = ["add_config_flags", "given_fields"]
 
 
@@ -46,12 +48,12 @@ def add_config_flags(
         kind, is_bool = _parse_type(hints[f.name])
         default = getattr(defaults, f.name)
         if is_bool and "off_flag" in f.metadata:
-            flag = "--" + f.metadata["off_flag"].replace("_", "-")
+            flag = flag_name(f.metadata["off_flag"])
             group.add_argument(
                 flag, dest=f.name, action="store_false", default=argparse.SUPPRESS, help=f.metadata["help"]
             )
             continue
-        flag = "--" + f.metadata.get("flag", f.name).replace("_", "-")
+        flag = flag_name(f.metadata.get("flag", f.name))
         help_text = f"{f.metadata['help']} ({label}: {default})"
         if is_bool:
             group.add_argument(

@@ -84,7 +84,7 @@ class Progress:
             parts.append(f"{self.cells} cells accepted")
         if self.seconds_left is not None:
             parts.append(f"{self.seconds_left:.0f} s left")
-        return ": ".join(parts[:1]) + (": " + ", ".join(parts[1:]) if len(parts) > 1 else "")
+        return parts[0] + (": " + ", ".join(parts[1:]) if len(parts) > 1 else "")
 
 
 ProgressCallback = Callable[[Progress], None]

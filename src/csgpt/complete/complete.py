@@ -301,37 +301,24 @@ def _sample(
     grammar = loaded.grammar(len(prompted.names), len(prompted.cells), limits) if constrained else None
     count = 1 if decoding.temperature == 0 else decoding.num_candidates
     say(Progress("sampling", candidates=count, seconds_left=deadline.left, time_limit=deadline.seconds))
+    common: dict[str, Any] = {
+        "num": decoding.num_candidates,
+        "temperature": decoding.temperature,
+        "max_new_tokens": decoding.max_new_tokens,
+        "seed": decoding.seed,
+        "grammar": grammar,
+        "deadline": deadline,
+    }
     if decoding.stepwise:
         grown = grow_candidates(
-            loaded,
-            prompt_ids,
-            prompted,
-            surfaces,
-            num=decoding.num_candidates,
-            temperature=decoding.temperature,
-            max_new_tokens=decoding.max_new_tokens,
-            seed=decoding.seed,
-            grammar=grammar,
-            redraws=decoding.redraws,
-            deadline=deadline,
-            progress=say,
+            loaded, prompt_ids, prompted, surfaces, redraws=decoding.redraws, progress=say, **common
         )
         return [(g.sample, None if g.whole else g.gave_up, g.redraws, g.unjudged, g.cut_short) for g in grown]
 
     def tick() -> None:
         say(Progress("sampling whole", candidates=count, seconds_left=deadline.left, time_limit=deadline.seconds))
 
-    sampled = sample_completions(
-        loaded,
-        prompt_ids,
-        num=decoding.num_candidates,
-        temperature=decoding.temperature,
-        max_new_tokens=decoding.max_new_tokens,
-        seed=decoding.seed,
-        grammar=grammar,
-        deadline=deadline,
-        tick=tick,
-    )
+    sampled = sample_completions(loaded, prompt_ids, tick=tick, **common)
     limit = f"the time limit of {deadline.seconds:g} s was reached before it ended"
     return [
         (s, None if s.finished else limit if s.late else "it did not end within the token limit", 0, 0, False)

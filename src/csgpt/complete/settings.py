@@ -115,7 +115,7 @@ class DecodingConfig:
             f.name: {
                 "default": getattr(default, f.name),
                 "help": f.metadata["help"],
-                "flag": "--" + f.metadata["off_flag"] if "off_flag" in f.metadata else flag_name(f.name),
+                "flag": flag_name(f.metadata.get("off_flag", f.name)),
             }
             for f in fields(cls)
         }

@@ -130,14 +130,14 @@ def cell_fault(cell: Cell, before: Sequence[Cell]) -> CellFault | None:
 
     Raises:
         GeometryError: the cell cannot be judged (the CAD kernel fails on it, or it would take
-            more work than its budget: :class:`csgpt.csg.budget.WorkLimitError`).
+            more work than its budget: :class:`csgpt.csg.work.WorkLimitError`).
     """
     if not (cell.core_supported and all(c.core_supported for c in before)):
         return _kernel_fault(cell, before)
     from csgpt.csg.aligned import align
-    from csgpt.csg.budget import MAX_WORK, bounded, check_cylinder_counts
     from csgpt.csg.contact import boxes_touch, contact_area
     from csgpt.csg.volume import cell_volume, is_bounded, overlap_volume
+    from csgpt.csg.work import MAX_WORK, bounded, check_cylinder_counts
 
     check_cylinder_counts([cell])
     with bounded("the new cell", MAX_WORK // 10):

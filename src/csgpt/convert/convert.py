@@ -73,7 +73,7 @@ __all__ = [
 Surfaces = Literal["aligned", "planes"]
 """A surface filter: the face kinds a part may have (see :data:`csgpt.convert.step_file.SUPPORTED_FACES`)."""
 
-SURFACE_FILTERS: tuple[Surfaces, ...] = ("aligned", "planes")
+SURFACE_FILTERS: tuple[Surfaces, ...] = get_args(Surfaces)
 
 PART_LIMITS = Limits(max_chars=2_000_000, max_surfaces=5000, max_cells=1000)
 """The script reader's limits for a part file: every part the converter writes reads back under

@@ -49,24 +49,24 @@ REAL_SOURCES: dict[str, RealSource] = {
     "mfcad": RealSource(
         "mfcad",
         "../shared/data/mfcad-aligned",
-        "MIT, Copyright (c) 2020 hducg (MFCAD dataset)",
+        "MIT licence, Copyright (c) 2020 hducg (MFCAD dataset, github hducg/MFCAD)",
         "the folder sits beside the repository (../shared/data); it is not downloadable here",
     ),
     "abc-large": RealSource(
         "abc-large",
         "../shared/data/abc-aligned-large",
-        "ABC dataset terms of use (Koch et al., CVPR 2019): copyright stays with each part's creator",
+        "ABC dataset terms of use (Koch et al., CVPR 2019); copyright stays with the parts' creators",
         "the folder sits beside the repository (../shared/data); it is not downloadable here",
     ),
     "kicad": RealSource(
         "kicad",
         "/usr/share/kicad/3dmodels",
-        "CC-BY-SA 4.0 with the KiCad library exception; Debian's copyright file "
-        "(/usr/share/doc/kicad-packages3d/copyright) puts 603 of its 6,227 STEP files under GPL-3+",
+        "CC-BY-SA 4.0 with the KiCad library exception (KiCad 3D models, Debian kicad-packages3d 6.0.10); "
+        "603 of its 6,227 STEP files are GPL-3+ instead (Debian's copyright file)",
         "make kicad",
     ),
 }
-"""The real sources, by name."""
+"""The real sources, by name; their licences are also those of :data:`csgpt.dataset.sources.KNOWN_SOURCES`."""
 
 
 def _description(source: RealSource, folder: Path, options: ConvertOptions, files: int, sample: str) -> dict[str, Any]:

@@ -7,13 +7,14 @@ leaves this module is in mm.
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from csgpt.errors import CsgptError
 
-__all__ = ["SUPPORTED_FACES", "StepSolid", "read_step", "union_volume", "unsupported_faces"]
+__all__ = ["SUPPORTED_FACES", "StepSolid", "read_step", "union_volume", "unsupported_faces", "unsupported_kinds"]
 
 ALIGNED = 5e-7
 """How far from a coordinate axis a plane's normal or a cylinder's axis may point, as ``1 - |cos|``.
@@ -117,10 +118,25 @@ def unsupported_faces(step: StepSolid, surfaces: str = "aligned") -> list[str]:
     Raises:
         ValueError: ``surfaces`` is not a filter of :data:`SUPPORTED_FACES`.
     """
+    _check_filter(surfaces)
+    return unsupported_kinds(step.faces, surfaces)
+
+
+def _check_filter(surfaces: str) -> None:
     if surfaces not in SUPPORTED_FACES:
         raise ValueError(f"surfaces must be one of {', '.join(SUPPORTED_FACES)}, not {surfaces!r}")
-    kept = SUPPORTED_FACES[surfaces]
-    return [kind for kind, _ in sorted(step.faces.items(), key=lambda kv: (-kv[1], kv[0])) if kind not in kept]
+
+
+def unsupported_kinds(faces: Mapping[str, int], surfaces: str = "aligned", kept: Iterable[str] = ()) -> list[str]:
+    """The kinds of ``faces`` (counts by kind) that the surface filter ``surfaces`` does not keep,
+    nor ``kept``, most common first (ties by name).
+
+    Raises:
+        ValueError: ``surfaces`` is not a filter of :data:`SUPPORTED_FACES`.
+    """
+    _check_filter(surfaces)
+    keep = SUPPORTED_FACES[surfaces] | set(kept)
+    return [kind for kind, _ in sorted(faces.items(), key=lambda kv: (-kv[1], kv[0])) if kind not in keep]
 
 
 def union_volume(step: StepSolid) -> float:

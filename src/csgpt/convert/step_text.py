@@ -31,7 +31,7 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
-from csgpt.convert.step_file import ALIGNED, SUPPORTED_FACES
+from csgpt.convert.step_file import ALIGNED, unsupported_kinds
 
 __all__ = ["StepText", "read_step_text", "scan_step"]
 
@@ -88,12 +88,8 @@ class StepText:
         Raises:
             ValueError: ``surfaces`` is not a filter of :data:`csgpt.convert.step_file.SUPPORTED_FACES`.
         """
-        if surfaces not in SUPPORTED_FACES:
-            raise ValueError(f"surfaces must be one of {', '.join(SUPPORTED_FACES)}, not {surfaces!r}")
-        if not self.solid:
-            return []
-        kept = SUPPORTED_FACES[surfaces] | {"unknown"}
-        return [kind for kind, _ in sorted(self.faces.items(), key=lambda kv: (-kv[1], kv[0])) if kind not in kept]
+        kinds = unsupported_kinds(self.faces, surfaces, kept=("unknown",))
+        return kinds if self.solid else []
 
 
 def _tilt(direction: Vector | None) -> bool | None:

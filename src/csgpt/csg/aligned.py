@@ -94,23 +94,27 @@ class AlignedCell:
         return self.inside + self.outside
 
     @property
+    def plane_rows(self) -> tuple[tuple[float, float, float, float], ...]:
+        """The cell's planes, axis-aligned and tilted, as rows ``(n, d)`` of ``n . x <= d``."""
+        rows: list[tuple[float, float, float, float]] = []
+        for axis, (lo, hi) in enumerate(self.planes):
+            n = (float(axis == 0), float(axis == 1), float(axis == 2))
+            if math.isfinite(hi):
+                rows.append((n[0], n[1], n[2], hi))
+            if math.isfinite(lo):
+                rows.append((-n[0], -n[1], -n[2], -lo))
+        return (*rows, *((t.n[0], t.n[1], t.n[2], t.d) for t in self.tilted))
+
+    @property
     def rows(self) -> tuple[tuple[float, float, float, float], ...]:
         """The polytope holding the cell as rows ``(n, d)`` of ``n . x <= d``: its planes and the
         slabs of its inside cylinders."""
-        rows: list[tuple[float, float, float, float]] = []
-        for axis, (lo, hi) in enumerate(self.planes):
-            unit = tuple(float(i == axis) for i in range(3))
-            if math.isfinite(hi):
-                rows.append((*unit, hi))  # type: ignore[arg-type]
-            if math.isfinite(lo):
-                rows.append((-unit[0], -unit[1], -unit[2], -lo))
+        slabs: list[tuple[float, float, float, float]] = []
         for c in self.inside:
             for axis, centre in zip(other_axes(c.axis), (c.cu, c.cv)):
-                unit = tuple(float(i == axis) for i in range(3))
-                rows.append((*unit, centre + c.r))  # type: ignore[arg-type]
-                rows.append((-unit[0], -unit[1], -unit[2], -(centre - c.r)))
-        rows += [(*t.n, t.d) for t in self.tilted]
-        return tuple(dict.fromkeys(rows))
+                n = (float(axis == 0), float(axis == 1), float(axis == 2))
+                slabs += [(n[0], n[1], n[2], centre + c.r), (-n[0], -n[1], -n[2], -(centre - c.r))]
+        return tuple(dict.fromkeys((*self.plane_rows, *slabs)))
 
     def corners(self) -> list[tuple[float, float, float]]:
         """The corners of the polytope of :attr:`rows` that lie within the far box (none for an empty cell)."""

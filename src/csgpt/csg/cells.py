@@ -73,11 +73,6 @@ class Cell:
         return Cell(tuple(sorted(set(self.halfspaces), key=key)))
 
     @property
-    def is_axis_aligned(self) -> bool:
-        """Whether every surface is an axis-aligned plane or an axis-parallel cylinder."""
-        return all(isinstance(s, (AxisPlane, AxisCylinder)) for s in self.surfaces)
-
-    @property
     def core_supported(self) -> bool:
         """Whether the exact core checks the cell: every surface a plane (tilted ones too) or an
         axis-parallel cylinder. Cells with general cylinders need the CAD kernel."""

@@ -7,10 +7,10 @@ from dataclasses import dataclass
 
 from csgpt.csg import tolerances
 from csgpt.csg.aligned import Box, align
-from csgpt.csg.budget import MAX_WORK, bounded, check_cylinder_counts
 from csgpt.csg.cells import Cell, Part
 from csgpt.csg.contact import boxes_touch, contact_area
 from csgpt.csg.volume import cell_volume, is_bounded, overlap_volume
+from csgpt.csg.work import MAX_WORK, bounded, check_cylinder_counts
 
 __all__ = ["PartCheck", "check_part", "components", "is_connected"]
 
@@ -72,7 +72,7 @@ class PartCheck:
 
 
 def check_part(part: Part | Sequence[Cell], budget: int = MAX_WORK) -> PartCheck:
-    """Run every check on a part, within a budget of work (:mod:`csgpt.csg.budget`).
+    """Run every check on a part, within a budget of work (:mod:`csgpt.csg.work`).
 
     Pairs of cells are measured only where their boxes meet, found by sweeping the boxes along x
     (sorted by their low end, a pair is a candidate only while the second starts before the

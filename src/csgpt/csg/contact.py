@@ -26,13 +26,13 @@ from csgpt.csg.area import (
     sin_at_least,
     sin_at_most,
 )
-from csgpt.csg.budget import spend
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.plane_patch import plane_patch
 from csgpt.csg.polytope import Tilt
 from csgpt.csg.quadrature import integrate
 from csgpt.csg.surfaces import AxisCylinder, AxisPlane, Plane, Surface, coincide, other_axes
 from csgpt.csg.volume import overlap_volume, slice_area
+from csgpt.csg.work import spend
 
 __all__ = ["adjacent", "boxes_touch", "contact_area", "touching"]
 

@@ -40,14 +40,7 @@ def _dot(a: Vector, b: Vector) -> float:
 
 def _planes(cell: AlignedCell) -> list[tuple[Vector, float]]:
     """The cell's planes as ``(n, d)`` of ``n . x <= d``: its axis planes and its tilted planes."""
-    rows: list[tuple[Vector, float]] = []
-    for axis, (lo, hi) in enumerate(cell.planes):
-        unit = (float(axis == 0), float(axis == 1), float(axis == 2))
-        if math.isfinite(hi):
-            rows.append((unit, hi))
-        if math.isfinite(lo):
-            rows.append(((-unit[0], -unit[1], -unit[2]), -lo))
-    return rows + [(t.n, t.d) for t in cell.tilted]
+    return [((a, b, c), d) for a, b, c, d in cell.plane_rows]
 
 
 def _near(cell: AlignedCell, p: Vector) -> bool:

@@ -15,11 +15,11 @@ import math
 from csgpt.csg import tolerances
 from csgpt.csg.aligned import AlignedCell, Circle
 from csgpt.csg.area import Disc, Interval, interval_complement, interval_intersection, interval_length
-from csgpt.csg.budget import spend
 from csgpt.csg.polygon import Line, polygon_region_area
 from csgpt.csg.polytope import FAR, Tilt, corners
 from csgpt.csg.quadrature import integrate
 from csgpt.csg.surfaces import other_axes
+from csgpt.csg.work import spend
 
 __all__ = ["plane_patch"]
 

@@ -17,13 +17,13 @@ from itertools import combinations
 from csgpt.csg import tolerances
 from csgpt.csg.aligned import AlignedCell, align, pruned
 from csgpt.csg.area import Disc, Interval, region_area
-from csgpt.csg.budget import spend
 from csgpt.csg.cells import Cell
 from csgpt.csg.events import fixed_corners, tilted_events
 from csgpt.csg.polygon import Line, polygon_region_area
 from csgpt.csg.polytope import polytope_volume
 from csgpt.csg.quadrature import integrate
 from csgpt.csg.surfaces import other_axes
+from csgpt.csg.work import spend
 
 __all__ = ["cell_volume", "is_bounded", "is_empty", "overlap_volume", "slice_area"]
 
@@ -71,7 +71,7 @@ def slice_area(cell: AlignedCell, axis: int, t: float) -> float:
 def _extent(cell: AlignedCell, axis: int) -> tuple[float, float]:
     """The range of every position along ``axis`` where the cell's cross-sections may change shape."""
     lo, hi = cell.extent(axis)
-    events = tilted_events(cell, axis)
+    events = tilted_events(cell, axis) if cell.tilted else ()
     if not events:
         return lo, hi
     if not any(math.isfinite(v) for v in cell.planes[axis]) and not any(c.axis != axis for c in cell.cylinders):
@@ -113,6 +113,7 @@ def _breakpoints(cell: AlignedCell, axis: int) -> list[float]:
     """Where along ``axis`` the cross-section changes shape (a band opens, or an edge meets an edge)."""
     u_axis, v_axis = other_axes(axis)
     points: list[float] = []
+    corners = fixed_corners(cell, axis) if cell.tilted else ()
     for c in cell.cylinders:
         if c.axis == axis:
             continue
@@ -126,12 +127,12 @@ def _breakpoints(cell: AlignedCell, axis: int) -> list[float]:
                 critical += [centre - d.r, centre + d.r]
             elif d.axis != c.axis:
                 critical.append(d.centre_on(band_axis))
-        critical += [corner[0 if band_axis == u_axis else 1] for corner in fixed_corners(cell, axis)]
+        critical += [corner[0 if band_axis == u_axis else 1] for corner in corners]
         for x in critical:
             h2 = c.r * c.r - (x - cb) ** 2
             if h2 >= 0.0:
                 points += [ca - math.sqrt(h2), ca + math.sqrt(h2)]
-    return points + list(tilted_events(cell, axis))
+    return points + list(tilted_events(cell, axis)) if cell.tilted else points
 
 
 def _is_prism(cell: AlignedCell, axis: int, holes_across: bool = False) -> bool:

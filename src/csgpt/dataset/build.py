@@ -156,8 +156,13 @@ class _Unit:
     edges: tuple[tuple[int, int], ...] | None = None  # a sub-part's contacts, known from its source part
 
     @property
+    def name(self) -> str:
+        """The part id, with ``~`` and the sub-part's name for a sub-part."""
+        return self.part_id + (f"~{self.subpart}" if self.subpart else "")
+
+    @property
     def key(self) -> str:
-        return f"{self.source.name}/{self.part_id}" + (f"~{self.subpart}" if self.subpart else "")
+        return f"{self.source.name}/{self.name}"
 
     def ref(self) -> dict[str, str]:
         return {"source": self.source.name, "part_id": self.part_id, "subpart": self.subpart}
@@ -168,7 +173,9 @@ def in_test_split(part_id: str, test_percent: int) -> bool:
     return int(hashlib.sha256(part_id.encode()).hexdigest()[:8], 16) % 100 < test_percent
 
 
-def load_parts(parts_dir: str | Path, skipped: list[Skipped] | None = None) -> list[tuple[str, tuple[Cell, ...]]]:
+def load_parts(
+    parts_dir: str | Path, skipped: list[Skipped] | None = None, steps: dict[str, str] | None = None
+) -> list[tuple[str, tuple[Cell, ...]]]:
     """The converted parts of a ``csgpt convert`` folder, by part id.
 
     Args:
@@ -177,6 +184,7 @@ def load_parts(parts_dir: str | Path, skipped: list[Skipped] | None = None) -> l
             manifest line that cannot be read, a part id that is no file name, a part file that
             is missing or that the script reader refuses (under the converter's
             :data:`~csgpt.convert.convert.PART_LIMITS`). Without it, the first such part raises.
+        steps: where to record the STEP file each converted part came from, by part id.
 
     Raises:
         CsgptError: the folder has no manifest; without ``skipped``, a bad part.
@@ -192,6 +200,8 @@ def load_parts(parts_dir: str | Path, skipped: list[Skipped] | None = None) -> l
         if r["status"] != "converted":
             continue
         pid = r["part_id"]
+        if steps is not None:
+            steps[pid] = str(r["source"])
         if Path(pid).name != pid or pid in ("", ".", ".."):
             bad.append(Skipped(pid, f"{folder / MANIFEST}: part id {pid!r} is not a file name"))
             continue
@@ -204,11 +214,6 @@ def load_parts(parts_dir: str | Path, skipped: list[Skipped] | None = None) -> l
     if skipped is not None:
         skipped.extend(bad)
     return sorted(parts.items())
-
-
-def _steps_of(folder: Path) -> dict[str, str]:
-    """The STEP file each converted part came from, by part id (from the convert manifest)."""
-    return {r["part_id"]: str(r["source"]) for r in read_manifest(folder, []) if r["status"] == "converted"}
 
 
 def _checked(cells: Sequence[Cell]) -> Any:
@@ -296,8 +301,7 @@ def _digest(*values: object) -> str:
 
 def _pairs_path(out: Path, unit: _Unit, options: DatasetOptions) -> Path:
     digest = _digest(options.variant, options.max_orderings, options.seed, unit.source_cells)
-    name = unit.part_id + (f"~{unit.subpart}" if unit.subpart else "")
-    return out / ".work" / f"{unit.source.name}.{name}-{digest}.json"
+    return out / ".work" / f"{unit.source.name}.{unit.name}-{digest}.json"
 
 
 def _subparts_path(out: Path, source: Source, part_id: str, options: DatasetOptions) -> Path:
@@ -352,12 +356,15 @@ def _run(work: Callable[[T], None], todo: list[T], total: int, workers: int, pro
         bar.close()
 
 
-def _load(sources: Sequence[Source], skipped: list[Skipped]) -> list[tuple[Source, str, tuple[Cell, ...]]]:
-    """Every source's parts, moved to the origin, in source order then by part id."""
+def _load(
+    sources: Sequence[Source], skipped: list[Skipped], steps: dict[str, dict[str, str]]
+) -> list[tuple[Source, str, tuple[Cell, ...]]]:
+    """Every source's parts, moved to the origin, in source order then by part id (and into
+    ``steps``, per source, the STEP file each came from)."""
     found = []
     for source in sources:
         mine: list[Skipped] = []
-        for pid, cells in load_parts(source.path, mine):
+        for pid, cells in load_parts(source.path, mine, steps.setdefault(source.name, {})):
             try:
                 found.append((source, pid, at_origin(cells)))
             except (CsgptError, ValueError, ArithmeticError) as e:  # a part the canonical form cannot take
@@ -455,14 +462,15 @@ def build_dataset(
     out = Path(output_dir)
     (out / ".work").mkdir(parents=True, exist_ok=True)
     skipped: list[Skipped] = []
-    units, duplicates = _deduplicated(_units(_load(sources, skipped), out, options, progress, skipped), skipped)
+    steps: dict[str, dict[str, str]] = {}
+    units, duplicates = _deduplicated(_units(_load(sources, skipped, steps), out, options, progress, skipped), skipped)
 
     todo = []
     for u in units:
         path = _pairs_path(out, u, options)
         if not path.exists():
             edges = None if u.edges is None else [list(e) for e in u.edges]
-            todo.append((u.part_id + (f"~{u.subpart}" if u.subpart else ""), u.cells, options, edges, str(path)))
+            todo.append((u.name, u.cells, options, edges, str(path)))
     _run(_do_pairs, todo, len(units), options.workers, progress, "dataset")
 
     results = []
@@ -478,7 +486,7 @@ def build_dataset(
         old.unlink()
     shards = {split: write_shards(out, split, rows[split], options.shard_rows) for split in rows if rows[split]}
     summary = _summary(sources, results, rows, len(duplicates), len(skipped))
-    _write_manifest(out, options, summary, shards, results, duplicates, skipped, sources)
+    _write_manifest(out, options, summary, shards, results, duplicates, skipped, sources, steps)
     _write_figures(out, summary)
     return summary
 
@@ -544,9 +552,9 @@ def _write_manifest(
     duplicates: list[dict[str, Any]],
     skipped: list[Skipped],
     sources: Sequence[Source],
+    steps: dict[str, dict[str, str]],
 ) -> None:
     """``dataset.json``: options, sources and their mix, counts, where every part came from, what was left out."""
-    steps = {s.name: _steps_of(s.path) for s in sources}
     parts = []
     for unit, split, result in results:
         entry = {**unit.ref(), "cells": result["cells"], "split": split, "pairs": len(result["rows"]),

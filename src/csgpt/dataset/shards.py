@@ -32,23 +32,9 @@ source the part came from and whether it is real or synthetic."""
 def _schema() -> Any:
     import pyarrow as pa
 
-    return pa.schema(
-        [
-            ("part_id", pa.string()),
-            ("input", pa.string()),
-            ("output", pa.string()),
-            ("reuse", pa.list_(pa.string())),
-            ("input_cells", pa.int32()),
-            ("output_cells", pa.int32()),
-            ("variant", pa.string()),
-            ("ordering", pa.list_(pa.int32())),
-            ("cut", pa.int32()),
-            ("text", pa.string()),
-            ("source", pa.string()),
-            ("source_kind", pa.string()),
-            ("subpart", pa.string()),
-        ]
-    )
+    types = {"reuse": pa.list_(pa.string()), "input_cells": pa.int32(), "output_cells": pa.int32(),
+             "ordering": pa.list_(pa.int32()), "cut": pa.int32()}  # fmt: skip
+    return pa.schema([(name, types.get(name, pa.string())) for name in COLUMNS])
 
 
 def write_shards(out: Path, split: str, rows: list[dict[str, Any]], shard_rows: int) -> list[str]:

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
+from csgpt.convert.sources import REAL_SOURCES
 from csgpt.errors import CsgptError
 
 __all__ = ["KNOWN_SOURCES", "UNNAMED", "Kind", "Source", "copies", "parse_sources"]
@@ -42,17 +43,11 @@ class KnownSource:
 
 KNOWN_SOURCES: dict[str, KnownSource] = {
     "synthetic": KnownSource("synthetic", "csgpt's own parametric parts (`csgpt synth`), under csgpt's licence"),
-    "mfcad": KnownSource("real", "MIT licence, Copyright (c) 2020 hducg (MFCAD dataset, github hducg/MFCAD)"),
-    "abc": KnownSource(
-        "real", "ABC dataset terms of use (Koch et al., CVPR 2019); copyright stays with the parts' creators"
-    ),
-    "kicad": KnownSource(
-        "real",
-        "CC-BY-SA 4.0 with the KiCad library exception (KiCad 3D models, Debian kicad-packages3d 6.0.10); "
-        "603 of its 6,227 STEP files are GPL-3+ instead (Debian's copyright file)",
-    ),
+    "mfcad": KnownSource("real", REAL_SOURCES["mfcad"].licence),
+    "abc": KnownSource("real", REAL_SOURCES["abc-large"].licence),
+    "kicad": KnownSource("real", REAL_SOURCES["kicad"].licence),
 }
-"""Sources whose kind and licence are known by name."""
+"""Sources whose kind and licence are known by name (a real one's licence is its converted source's)."""
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """Sub-parts of a large part: connected sets of its cells, drawn with the seed.
 
-A part with more cells than the corpus keeps (MFCAD's 15-48, a large ABC part's 11-94) still holds
+A part with more cells than the corpus keeps (MFCAD's up to 75, a large ABC part's 11-94) still holds
 many small parts: any set of its cells joined by contact is a part like any other. Each draw picks
 a size uniformly in ``min_cells..max_cells``, a first cell uniformly, and then grows the set one
 cell at a time, each time taking a cell uniformly among those that touch the set and are not in it

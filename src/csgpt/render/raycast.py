@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from csgpt.csg.aligned import axis_box
+from csgpt.csg.aligned import axis_box, tilt_of
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import (
     AxisCylinder,
@@ -68,6 +68,7 @@ class RayCell:
 
         Raises:
             UnsupportedSurfaceError: the cell has a general (tilted) cylinder.
+            GeometryError: a plane has no direction (a zero normal).
         """
         lo: list[tuple[float, Surface | None]] = [(-math.inf, None)] * 3
         hi: list[tuple[float, Surface | None]] = [(math.inf, None)] * 3
@@ -86,12 +87,8 @@ class RayCell:
                 if s not in group:
                     group.append(s)
             elif isinstance(s, Plane):
-                length = math.sqrt(s.a * s.a + s.b * s.b + s.c * s.c)
-                if not length > 0.0:
-                    raise UnsupportedSurfaceError(s)
-                keep = -1.0 if h.sense > 0 else 1.0  # the kept side as n . x <= h
-                n = (keep * s.a / length, keep * s.b / length, keep * s.c / length)
-                tilted.setdefault((n, keep * s.d / length), s)
+                t = tilt_of(h)  # the kept side as n . x <= d, n a unit vector
+                tilted.setdefault((t.n, t.d), s)
             else:
                 raise UnsupportedSurfaceError(s)
         planes = tuple((n, offset, s) for (n, offset), s in tilted.items())

@@ -45,7 +45,7 @@ from starlette.background import BackgroundTask
 from starlette.exceptions import HTTPException
 
 from csgpt.complete.settings import DecodingConfig
-from csgpt.errors import CsgptError, ScriptError
+from csgpt.errors import CsgptError, ScriptError, abridged
 from csgpt.render.views import INPUT_COLOR, OUTPUT_COLORS
 from csgpt.script import Script, read_script
 from csgpt.serve import page
@@ -395,14 +395,9 @@ def _check_reuse(reuse: list[str], script: Script) -> list[str]:
         raise CsgptError("pick at least one surface to build on: a completion reuses surfaces of the part")
     unknown = [name for name in reuse if name not in script.names]
     if unknown:
-        shown = ", ".join(_shown_name(name) for name in unknown[:5]) + (" ..." if len(unknown) > 5 else "")
+        shown = ", ".join(abridged(name, MAX_NAME_SHOWN) for name in unknown[:5]) + (" ..." if len(unknown) > 5 else "")
         raise ScriptError(f"reuse surfaces {shown} are not defined in the part", 1, 1, "<reuse>")
     return list(dict.fromkeys(reuse))
-
-
-def _shown_name(name: str) -> str:
-    """A name as an error message repeats it: cut short when long, so a huge name is not sent back whole."""
-    return name if len(name) <= MAX_NAME_SHOWN else f"{name[:MAX_NAME_SHOWN]}... ({len(name)} characters)"
 
 
 def _check_text(text: str | None) -> str | None:

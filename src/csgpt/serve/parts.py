@@ -27,7 +27,6 @@ from csgpt.errors import CsgptError
 from csgpt.examples import EXAMPLES
 from csgpt.script import Limits, Script, canonical_script, read_script
 from csgpt.serve.jobs import Report
-from csgpt.serve.mesh import KERNEL_LOCK
 
 __all__ = [
     "InvalidPart",
@@ -78,11 +77,7 @@ def part_problems(cells: tuple[Cell, ...]) -> list[str]:
     unbounded = [f"C{i + 1}" for i, cell in enumerate(cells) if not is_bounded(cell)]
     if unbounded:  # the other checks measure volumes, which an unbounded cell has none of
         return [f"{_cells(unbounded)} unbounded: only finite parts can be shown"]
-    if all(c.core_supported for c in cells):
-        check = check_cells(cells)
-    else:
-        with KERNEL_LOCK:  # general cylinders are checked on the CAD kernel
-            check = check_cells(cells)
+    check = check_cells(cells)  # the core's checks: is_bounded above refuses general cylinders
     problems = []
     empty = [f"C{i + 1}" for i, v in enumerate(check.volumes) if v <= tolerances.VOLUME]
     if empty:

@@ -26,6 +26,8 @@ from collections.abc import Awaitable, Callable, Iterable, MutableMapping
 from typing import Any
 from urllib.parse import urlsplit
 
+from csgpt.errors import abridged
+
 __all__ = ["CONTENT_SECURITY_POLICY", "SECURITY_HEADERS", "Door", "host_allowed", "split_host"]
 
 Scope = MutableMapping[str, Any]
@@ -60,7 +62,7 @@ ONLY_THE_PAGE = "only the page this server serves may open parts or start comple
 
 
 def _shown(value: str) -> str:
-    return repr(value if len(value) <= SHOWN else value[:SHOWN] + "...")
+    return abridged(repr(value), SHOWN)
 
 
 def split_host(host: str) -> tuple[str, int | None] | None:

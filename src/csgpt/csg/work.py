@@ -1,5 +1,7 @@
 """A bound on the work of one check, so that no part the script reader accepts runs for hours.
 
+(The time limit of a whole completion is another matter: :mod:`csgpt.complete.budget`.)
+
 The core's cost is its cross-sections: each integrated volume or patch evaluates many, and each
 costs about as much as the circles, bands and lines it holds. A script within the reader's limits
 can still ask for hours (a hundred cells, each cut by dozens of cylinders that all cross). So the

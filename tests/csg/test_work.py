@@ -9,9 +9,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from csgpt.csg import Cell, Halfspace, check_part
-from csgpt.csg.budget import MAX_CYLINDERS_PER_CELL, WorkLimitError, bounded, spend, spent
 from csgpt.csg.checks import _box_pairs
 from csgpt.csg.shapes import box, cylinder
+from csgpt.csg.work import MAX_CYLINDERS_PER_CELL, WorkLimitError, bounded, spend, spent
 from csgpt.errors import GeometryError
 
 
