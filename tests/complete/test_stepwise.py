@@ -194,3 +194,22 @@ def test_kernel_failures_reject_cells_and_are_counted_never_ending_the_run(model
     report = completion_report(result)
     assert report["unjudged"] == result.unjudged
     assert [c["unjudged"] for c in report["candidates"]] == [c.unjudged for c in result.candidates]
+
+
+def test_a_step_that_defines_a_surface_again_under_a_new_name_is_rejected():
+    from csgpt.complete import stepwise
+
+    context = read_script(PLATE)
+    twin = "S7 = openmc.ZPlane(z0=5.0)\nS8 = openmc.ZPlane(z0=9.0)\nC2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S7 & -S8)\n"
+    problem, _ = stepwise._step_problem(twin, context)
+    assert problem is not None and problem.reason == "it defines S7 as S6 again"
+    fine = twin.replace("S7 = openmc.ZPlane(z0=5.0)\n", "").replace("+S7", "+S6").replace("S8", "S7")
+    assert stepwise._step_problem(fine, context)[0] is None
+
+
+def test_twins_within_the_input_are_the_users_and_do_not_reject_a_step():
+    from csgpt.complete import stepwise
+
+    context = read_script(PLATE.replace("C1 =", "S7 = openmc.ZPlane(z0=5.0)\nC1 ="))
+    step = "S8 = openmc.ZPlane(z0=9.0)\nC2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S6 & -S8)\n"
+    assert stepwise._step_problem(step, context)[0] is None

@@ -170,12 +170,30 @@ def _step_problem(text: str, context: Script) -> tuple[StepProblem | None, Scrip
         script = read_completion(text, context)
     except ScriptError as e:
         return StepProblem(f"it does not parse: {e.reason}"), None
+    again = _defined_again(script, context)
+    if again:
+        return StepProblem(f"it defines {again}"), script
     *before, cell = context.cells + script.cells
     try:
         fault = cell_fault(cell, before)
     except CsgptError as e:
         return StepProblem(f"its cell cannot be checked: {e}", unjudged=True), script
     return (StepProblem(str(fault)) if fault else None), script
+
+
+def _defined_again(script: Script, context: Script) -> str | None:
+    """A new surface of ``script`` that repeats one already in scope (``"S10 as S9 again"``), or None.
+
+    Such a twin passes every check, but a designer's part names each face once, and a cell
+    between a surface and its twin is empty; the model is made to write the name it has.
+    Twins within the input itself are the user's and are left alone.
+    """
+    first: dict[Surface, str] = {}
+    for name, surface in script.names.items():
+        if surface in first and name not in context.names:
+            return f"{name} as {first[surface]} again"
+        first.setdefault(surface, name)
+    return None
 
 
 def _uses_all(cells: Sequence[Cell], reuse: Sequence[Surface]) -> bool:
