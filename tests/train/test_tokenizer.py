@@ -1,3 +1,5 @@
+import re
+
 import pytest
 
 from csgpt.errors import CsgptError
@@ -57,8 +59,38 @@ def test_lines_merge_more_than_words(rows):
     assert sum(len(ids(lines, t)) for t in sample) < 0.8 * sum(len(ids(words, t)) for t in sample)
 
 
+TEXT_LINES = [
+    "# text: cylindrical boss on top\n",
+    "# text: a round boss on the top face\n",
+    "# text: please add 2 plates (1 with a through-hole), all underneath, to this part.\n",
+]
+
+
+def test_words_keep_the_words_of_a_text_apart(rows):
+    tokenizer = train_tokenizer([*texts(rows), *TEXT_LINES * 50], 600, "words")
+    for line in TEXT_LINES:
+        tokens = [tokenizer.decode([i]) for i in ids(tokenizer, line)]
+        assert "".join(tokens) == line
+        assert not [t for t in tokens if re.search(r"[A-Za-z)][ ,]+[A-Za-z(]", t)], tokens
+        assert not [t for t in tokens if "# text" in t and t != "# text:"], tokens
+    assert [tokenizer.decode([i]) for i in ids(tokenizer, "# text: cylindrical boss on top\n")][-3:] == [
+        " on",
+        " top",
+        "\n",
+    ]
+
+
+def test_words_split_script_lines_as_lines_does(rows):
+    from csgpt.train.tokenizer import _pre_tokenizer
+
+    lines, words = _pre_tokenizer("lines"), _pre_tokenizer("words")
+    for r in rows:
+        for line in target_text(r["output"]).splitlines(keepends=True):
+            assert words.pre_tokenize_str(line) == lines.pre_tokenize_str(line), line
+
+
 def test_bad_settings():
     with pytest.raises(CsgptError, match="pretokenizer"):
-        train_tokenizer(["a"], 600, "words")
+        train_tokenizer(["a"], 600, "sentences")
     with pytest.raises(CsgptError, match="vocab_size"):
         train_tokenizer(["a"], 100)

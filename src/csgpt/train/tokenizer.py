@@ -4,14 +4,23 @@ Pre-tokenization, in order:
 
 1. every line break closes a piece (``)\\n`` stays together, the next line starts a new piece), so
    a prompt, which ends with a line break, always ends on a token boundary;
-2. every digit is a piece of its own, so numbers are spelt digit by digit (the model learns
+2. with ``pretokenizer="words"`` only: every word of plain text is a piece of its own (see below);
+3. every digit is a piece of its own, so numbers are spelt digit by digit (the model learns
    arithmetic-like regularities of coordinates instead of memorising thousands of number tokens);
-3. bytes are mapped to printable characters (byte-level: any text encodes, nothing is unknown).
+4. bytes are mapped to printable characters (byte-level: any text encodes, nothing is unknown).
 
 With ``pretokenizer="lines"`` (the default) BPE may merge anything else inside a line, so
 ``" = openmc.XPlane(x"`` becomes one token; ``"bytelevel"`` instead applies GPT-2's word regex
 within lines (words, numbers, punctuation and spaces apart): on MFCAD pairs it needs about 1.5
 times as many tokens for the same scripts.
+
+``"words"`` is ``"lines"`` with the words of a text kept apart: a run of letters (apostrophes and
+inner hyphens too), with the space before it, is a piece when it ends where a word of prose ends
+(before a space, a comma, ``;``, ``!``, ``?``, ``)``, a full stop that ends a sentence, or the line's
+end). So no token spans two words or a whole ``# text:`` line, and a phrasing the describer never
+wrote costs about as many tokens as one it did. A name in a script line is followed by ``.``,
+``(`` or ``=`` (``openmc.XPlane(x0=``), or is a surface's letter before its digits, so script
+lines split as with ``"lines"``: only ``import openmc`` is cut into its two words.
 """
 
 from __future__ import annotations
@@ -24,17 +33,23 @@ from csgpt.errors import CsgptError
 __all__ = ["PRETOKENIZERS", "SPECIAL_TOKENS", "train_tokenizer"]
 
 SPECIAL_TOKENS = {"bos_token": "<|bos|>", "eos_token": "<|eos|>", "pad_token": "<|pad|>"}
-PRETOKENIZERS = ("lines", "bytelevel")
+PRETOKENIZERS = ("lines", "bytelevel", "words")
+
+WORD = r" ?[A-Za-z']+(?:-[A-Za-z']+)*(?=[ ,;!?)\n]|\.(?:[ \n]|$)|$)"
+"""A word of prose, with the space before it: a piece of its own under ``pretokenizer="words"``."""
 
 
 def _pre_tokenizer(kind: str) -> Any:
+    from tokenizers import Regex
     from tokenizers import pre_tokenizers as pt
 
     if kind not in PRETOKENIZERS:
         raise CsgptError(f"pretokenizer must be one of {', '.join(PRETOKENIZERS)}, not {kind!r}")
+    words = [pt.Split(Regex(WORD), behavior="isolated")] if kind == "words" else []
     return pt.Sequence(
         [
             pt.Split("\n", behavior="merged_with_previous"),
+            *words,
             pt.Digits(individual_digits=True),
             pt.ByteLevel(add_prefix_space=False, use_regex=kind == "bytelevel"),
         ]
@@ -50,7 +65,7 @@ def train_tokenizer(
         texts: the training texts (prompts and targets of the train split).
         vocab_size: the most tokens, special tokens included; training stops earlier when no
             pair of pieces is left to merge, so the vocabulary can be smaller.
-        pretokenizer: ``"lines"`` or ``"bytelevel"`` (see the module's docstring).
+        pretokenizer: ``"lines"``, ``"bytelevel"`` or ``"words"`` (see the module's docstring).
         model_max_length: the context length the tokenizer reports.
 
     Returns:
