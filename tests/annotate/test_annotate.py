@@ -7,6 +7,7 @@ import pytest
 from csgpt.annotate import annotate as annotate_module
 from csgpt.annotate.annotate import AnnotateOptions, annotate_dataset, annotate_row
 from csgpt.annotate.vlm import VlmOptions
+from csgpt.errors import CsgptError
 from csgpt.examples import EXAMPLES
 from csgpt.render.views import RenderOptions
 from tests.annotate.server import FakeEndpoint
@@ -148,11 +149,11 @@ def test_a_stop_mid_shard_writes_what_it_has(data, monkeypatch):
     calls = []
     real = annotate_module._describe
 
-    def interrupted(row):
+    def interrupted(row, **phrasings):
         if len(calls) == 3:
             raise KeyboardInterrupt
         calls.append(row)
-        return real(row)
+        return real(row, **phrasings)
 
     monkeypatch.setattr(annotate_module, "_describe", interrupted)
     with pytest.raises(KeyboardInterrupt):
@@ -195,3 +196,33 @@ def test_a_stop_drops_the_requests_not_begun(data, monkeypatch):
     total = len(rows(data))
     assert 3 <= len(calls) <= 4 < total  # the one worker may have begun one more row
     assert 2 <= sum(bool(r["text"]) for r in rows(data)) < total
+
+
+def test_training_phrasings_rewrite_the_train_split_only(data):
+    report = annotate_dataset(data, AnnotateOptions(phrasings="train"), progress=False)
+    assert report.failed == 0 and report.annotated == len(rows(data))
+    train, test = list(iter_rows(data, "train")), list(iter_rows(data, "test"))
+    assert all(r["text"] == annotate_row(r, "train") for r in train)
+    assert any(r["text"] != annotate_row(r) for r in train)
+    assert all(r["text"] == annotate_row(r) for r in test)  # evaluation's reference stays the describer's
+    again = annotate_dataset(data, AnnotateOptions(phrasings="train", overwrite=True, workers=2), progress=False)
+    assert again.annotated == report.annotated and [r["text"] for r in iter_rows(data, "train")] == [
+        r["text"] for r in train
+    ]
+
+
+def test_phrasings_need_the_describer():
+    with pytest.raises(CsgptError, match="--annotator describe"):
+        AnnotateOptions(annotator="vlm", phrasings="train").check()
+    with pytest.raises(CsgptError, match="phrasings must be one of"):
+        AnnotateOptions(phrasings="heldout").check()
+
+
+def test_the_command_takes_phrasings(data, monkeypatch, capsys):
+    from csgpt import cli
+    from csgpt.cli import annotate as annotate_command
+
+    if annotate_command not in cli.COMMANDS:
+        monkeypatch.setattr(cli, "COMMANDS", (*cli.COMMANDS, annotate_command))
+    assert cli.main(["annotate", str(data), "--no-progress", "--phrasings", "train"]) == 0
+    assert all(r["text"] == annotate_row(r, "train") for r in iter_rows(data, "train"))

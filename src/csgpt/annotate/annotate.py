@@ -6,6 +6,10 @@ same schema, atomically: a reader sees the old shard or the new one, never half 
 whose note cannot be had keeps the text it had (none, or the old one with ``overwrite``) and is
 counted as failed with its reason; nothing is ever made up for it.
 
+With ``phrasings="train"`` the describer's note on each row of the train split is written in one
+of several training phrasings (:mod:`csgpt.annotate.phrasings`), chosen per row; the other splits
+keep the describer's own note, which evaluation judges text following against.
+
 A run that stops (Ctrl-C, or an endpoint that refuses or is down) first writes the shard it was
 working on with the notes it has; the VLM's answers are also kept in a cache as they come. A
 run started again skips rows that have text, and takes from the cache what was asked before.
@@ -18,19 +22,32 @@ import time
 from collections.abc import Callable, Generator
 from concurrent.futures import Future, ProcessPoolExecutor, ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
-from csgpt.annotate.describe import describe
+from csgpt.annotate.describe import Note, describe_cells
+from csgpt.annotate.phrasings import Phrasings, phrase, row_seed
 from csgpt.annotate.vlm import Cache, EndpointError, VlmClient, VlmOptions
 from csgpt.errors import CsgptError
 from csgpt.render.png import encode_png
 from csgpt.render.views import RenderOptions, render
 from csgpt.script import read_completion, read_script
 
-__all__ = ["ANNOTATORS", "AnnotateOptions", "AnnotateReport", "annotate_dataset", "annotate_row"]
+__all__ = [
+    "ANNOTATORS",
+    "ANNOTATE_PHRASINGS",
+    "AnnotateOptions",
+    "AnnotateReport",
+    "annotate_dataset",
+    "annotate_row",
+    "describe_row",
+]
 
 ANNOTATORS = ("describe", "vlm")
+
+ANNOTATE_PHRASINGS: tuple[Literal["describer", "train"], ...] = ("describer", "train")
+"""What ``describe`` writes on the train split: the describer's own note, or a training phrasing of it."""
 
 MAX_LISTED_FAILURES = 20
 """Failures the report lists one by one (all are counted)."""
@@ -49,6 +66,8 @@ class AnnotateOptions:
         cache_dir: where the VLM's answers are kept (default: ``DATA/.annotate-cache``).
         render: how the pictures for the VLM are drawn.
         vlm: the endpoint, model and retries.
+        phrasings: ``describer`` (the note as the describer writes it) or ``train`` (the train
+            split's notes in training phrasings, one per row; other splits keep the describer's).
     """
 
     annotator: str = "describe"
@@ -59,6 +78,7 @@ class AnnotateOptions:
     cache_dir: str | None = None
     render: RenderOptions = RenderOptions()
     vlm: VlmOptions = VlmOptions()
+    phrasings: Literal["describer", "train"] = "describer"
 
     def check(self) -> None:
         problems = []
@@ -70,6 +90,10 @@ class AnnotateOptions:
             problems.append("limit must not be negative")
         if self.workers < 1:
             problems.append("workers must be at least 1")
+        if self.phrasings not in ANNOTATE_PHRASINGS:
+            problems.append(f"phrasings must be one of {', '.join(ANNOTATE_PHRASINGS)}, not {self.phrasings!r}")
+        elif self.phrasings != "describer" and self.annotator != "describe":
+            problems.append("phrasings rewrite the describer's notes: use them with --annotator describe")
         if problems:
             raise CsgptError("annotate options: " + "; ".join(problems))
         self.render.check()
@@ -116,15 +140,27 @@ def _cells(row: dict[str, Any]) -> tuple[Any, Any]:
     return script.cells, completion.cells
 
 
-def annotate_row(row: dict[str, Any]) -> str:
-    """The offline note on one row's output (its ``input`` and ``output`` scripts).
+def describe_row(row: dict[str, Any]) -> Note:
+    """The describer's note on one row's output (its ``input`` and ``output`` scripts).
 
     Raises:
         CsgptError: a script is unreadable, or its output cannot be described.
     """
+    return describe_cells(*_cells(row))
 
-    input_cells, output_cells = _cells(row)
-    return describe(input_cells, output_cells)
+
+def annotate_row(row: dict[str, Any], phrasings: Phrasings = "describer") -> str:
+    """The offline note on one row's output, in the describer's words or in the row's phrasing.
+
+    Args:
+        row: a dataset row (``input``, ``output``; ``part_id`` names it in errors).
+        phrasings: ``describer``, ``train`` or ``heldout`` (:mod:`csgpt.annotate.phrasings`),
+            the choices drawn with the row's seed, so the same row always reads the same.
+
+    Raises:
+        CsgptError: a script is unreadable, or its output cannot be described.
+    """
+    return phrase(describe_row(row), phrasings, row_seed(row))
 
 
 def _failure(e: Exception) -> _Result:
@@ -132,9 +168,9 @@ def _failure(e: Exception) -> _Result:
     return _Result(None, error=str(e) if isinstance(e, CsgptError) else f"internal error {type(e).__name__}: {e}")
 
 
-def _describe(row: dict[str, Any]) -> _Result:
+def _describe(row: dict[str, Any], phrasings: Phrasings = "describer") -> _Result:
     try:
-        return _Result(annotate_row(row))
+        return _Result(annotate_row(row, phrasings))
     except Exception as e:  # one odd row must not end a run over a whole dataset
         return _failure(e)
 
@@ -165,8 +201,9 @@ class _Vlm:
         return _Result(text)
 
 
-def _shards(folder: Path, splits: tuple[str, ...]) -> list[Path]:
-    shards = [s for split in splits for s in sorted(folder.glob(f"{split}-*.parquet"))]
+def _shards(folder: Path, splits: tuple[str, ...]) -> list[tuple[str, Path]]:
+    """``(split, shard)`` for each shard of the splits."""
+    shards = [(split, s) for split in splits for s in sorted(folder.glob(f"{split}-*.parquet"))]
     if not shards:
         raise CsgptError(
             f"{folder}: no {'/'.join(splits)} shards (*.parquet); "
@@ -275,19 +312,15 @@ def annotate_dataset(
     shards = _shards(folder, options.splits)
     report = AnnotateReport()
     plans = []
-    for shard in shards:
+    for split, shard in shards:
         texts = pq.read_table(shard, columns=["text"]).column("text").to_pylist()
         todo = [i for i, t in enumerate(texts) if options.overwrite or not t]
         report.skipped += len(texts) - len(todo)
-        plans.append((shard, todo))
-    budget = sum(len(t) for _, t in plans) if options.limit is None else options.limit
-    total = min(budget, sum(len(t) for _, t in plans))
+        plans.append((split, shard, todo))
+    budget = sum(len(t) for *_, t in plans) if options.limit is None else options.limit
+    total = min(budget, sum(len(t) for *_, t in plans))
 
-    work: Callable[[dict[str, Any]], _Result]
-    if options.annotator == "describe":
-        work = _describe
-    else:
-        work = _Vlm(options, Cache(options.cache_dir or folder / ".annotate-cache"))
+    vlm = _Vlm(options, Cache(options.cache_dir or folder / ".annotate-cache")) if options.annotator == "vlm" else None
     bar = None
     if progress:
         from tqdm import tqdm
@@ -295,11 +328,16 @@ def annotate_dataset(
         bar = tqdm(total=total, unit="row", desc=f"annotate ({options.annotator})")
 
     try:
-        for shard, todo in plans:
+        for split, shard, todo in plans:
             if budget <= 0 or report.stopped:
                 break
             todo = todo[:budget]
             budget -= len(todo)
+            work: Callable[[dict[str, Any]], _Result]
+            if vlm is not None:
+                work = vlm
+            else:
+                work = partial(_describe, phrasings=options.phrasings if split == "train" else "describer")
             if todo:
                 _annotate_shard(shard, todo, work, options, report, bar)
     finally:

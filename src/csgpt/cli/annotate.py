@@ -6,7 +6,7 @@ import argparse
 import sys
 from typing import Any
 
-from csgpt.annotate.annotate import ANNOTATORS, AnnotateOptions
+from csgpt.annotate.annotate import ANNOTATE_PHRASINGS, ANNOTATORS, AnnotateOptions
 from csgpt.annotate.vlm import VlmOptions
 
 __all__ = ["add_parser", "options_from"]
@@ -23,6 +23,13 @@ def add_parser(sub: Any) -> None:
         help="describe: offline, from the cells; vlm: the paper's prompt",
     )
     p.add_argument("--splits", default=",".join(a.splits), help="comma-separated splits to annotate")
+    p.add_argument(
+        "--phrasings",
+        choices=ANNOTATE_PHRASINGS,
+        default=a.phrasings,
+        help="describer: its own note; train: the train split's notes in one of several training phrasings "
+        "per row (other splits keep the describer's note); give --overwrite to rewrite notes already there",
+    )
     p.add_argument("--overwrite", action="store_true", help="annotate rows that have text already (a failure keeps it)")
     p.add_argument("--limit", type=int, help="annotate at most this many rows in this run")
     p.add_argument("--workers", type=int, default=a.workers, help="processes (describe) or requests in flight (vlm)")
@@ -56,6 +63,7 @@ def options_from(args: argparse.Namespace) -> AnnotateOptions:
         workers=args.workers if args.annotator == "describe" else 1,
         cache_dir=args.cache,
         vlm=vlm,
+        phrasings=args.phrasings,
     )
 
 
