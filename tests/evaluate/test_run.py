@@ -84,3 +84,72 @@ def test_every_bad_option_is_said_at_once_and_the_time_limit_holds_per_pair(data
     assert len(records) == 2 and all(r["timed_out"] and r["seconds"] < 0.05 + 1.0 for r in records)
     run = json.loads((out / "run.json").read_text())
     assert run["options"]["decoding"]["time_limit"] == 0.05
+
+
+@pytest.fixture
+def described(data_dir, tmp_path):  # noqa: F811
+    """A copy of the data whose test split holds the describer's notes."""
+    import shutil
+
+    from csgpt.annotate.annotate import AnnotateOptions, annotate_dataset
+
+    copy = tmp_path / "described"
+    shutil.copytree(data_dir, copy)
+    annotate_dataset(copy, AnnotateOptions(splits=("test",)), progress=False)
+    return copy
+
+
+def test_held_out_phrasings_prompt_the_text_model_and_are_judged_against_the_describers_note(
+    described, text_model_dir, tmp_path
+):
+    from csgpt.annotate.annotate import annotate_row
+    from csgpt.dataset.build import iter_rows
+    from csgpt.evaluate.text_following import text_following
+
+    tests = list(iter_rows(described, "test"))
+    heldout = EvaluateOptions(limit=3, num_candidates=2, max_new_tokens=48, redraws=0, text_phrasing="heldout")
+    summary = evaluate(described, tmp_path / "heldout", [("model", text_model_dir)], heldout, progress=False)
+    assert summary["text_phrasing"] == "heldout"
+    report = json.loads((tmp_path / "heldout" / "report.json").read_text())
+    assert report["identity"]["text phrasing"].startswith("heldout")
+    made = records(tmp_path / "heldout")
+    assert len(made) == 3
+    for r in made:
+        row = tests[r["index"]]
+        assert r["text"] == row["text"] == annotate_row(row)  # judged against the describer's note
+        assert r["prompt_text"] == annotate_row(row, "heldout") != r["text"]
+        judged = r["text_following"]["matched"] + r["text_following"]["missing"]
+        assert sorted(judged) == sorted(text_following(row["input"], None, r["text"])["missing"])
+
+    plain = evaluate(described, tmp_path / "describer", [("model", text_model_dir)], FAST, progress=False)
+    assert plain["text_phrasing"] == "describer"
+    assert all(r["prompt_text"] == r["text"] for r in records(tmp_path / "describer"))
+    assert "text_phrasing" not in json.loads((tmp_path / "describer" / "run.json").read_text())["options"]
+
+
+def test_held_out_phrasings_refuse_texts_that_are_not_the_describers(described, text_model_dir, tmp_path):
+    import pyarrow.parquet as pq
+
+    shard = next(described.glob("test-*.parquet"))
+    table = pq.read_table(shard)
+    texts = ["a boss, in my words"] * table.num_rows
+    column = table.schema.get_field_index("text")
+    pq.write_table(table.set_column(column, table.schema.field(column), [texts]), shard)
+    options = EvaluateOptions(limit=2, text_phrasing="heldout")
+    with pytest.raises(CsgptError, match="is not the describer's") as info:
+        evaluate(described, tmp_path / "x", [("model", text_model_dir)], options, progress=False)
+    assert "csgpt annotate" in str(info.value)
+    with pytest.raises(CsgptError, match="--text-phrasing"):
+        EvaluateOptions(text_phrasing="poetry").check()
+
+
+def test_the_command_takes_the_text_phrasing():
+    import argparse
+
+    from csgpt.cli import evaluate as command
+
+    parser = argparse.ArgumentParser()
+    command.add_parser(parser.add_subparsers())
+    args = parser.parse_args(["evaluate", "--data", "d", "-o", "o", "--text-phrasing", "heldout"])
+    assert args.text_phrasing == "heldout"
+    assert parser.parse_args(["evaluate", "--data", "d", "-o", "o"]).text_phrasing == "describer"

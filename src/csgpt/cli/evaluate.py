@@ -12,7 +12,7 @@ __all__ = ["add_parser"]
 
 
 def add_parser(sub: Any) -> None:
-    from csgpt.evaluate.run import EvaluateOptions
+    from csgpt.evaluate.run import TEXT_PHRASINGS, EvaluateOptions
 
     d = EvaluateOptions()
     p = sub.add_parser(
@@ -30,6 +30,13 @@ def add_parser(sub: Any) -> None:
     p.add_argument("-o", "--output", required=True, help="folder for the report")
     p.add_argument("--split", default=d.split, help="the split to complete")
     p.add_argument("--limit", type=int, help="evaluate this many pairs, drawn with --seed (default: all)")
+    p.add_argument(
+        "--text-phrasing",
+        choices=TEXT_PHRASINGS,
+        default=d.text_phrasing,
+        help="describer: prompt a text model with each pair's text; heldout: with a phrasing of it that training "
+        "never uses (synonyms, other order, a sentence around it), text following judged against the text",
+    )
     add_config_flags(p.add_argument_group("decoding (of every pair)"), DecodingConfig, d.decoding)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
@@ -39,7 +46,9 @@ def run(args: argparse.Namespace) -> int:
     from csgpt.evaluate.report import table1
     from csgpt.evaluate.run import EvaluateOptions, evaluate
 
-    options = EvaluateOptions(args.split, args.limit, DecodingConfig(**given_fields(args, DecodingConfig)))
+    options = EvaluateOptions(
+        args.split, args.limit, DecodingConfig(**given_fields(args, DecodingConfig)), text_phrasing=args.text_phrasing
+    )
     models: list[tuple[str, str | None]] = [("no_text" if args.text_model else "model", args.model)]
     if args.text_model:
         models.append(("text", None if args.text_model == "default" else args.text_model))

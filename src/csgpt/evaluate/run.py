@@ -5,6 +5,12 @@ the completion measured is the one the command would return, or, when no candida
 most likely candidate (so failures count against the model instead of vanishing). Records go to
 ``records.jsonl`` as they are made, one line per pair and model: a stopped evaluation started again
 with the same settings skips what is there; with other settings it refuses, rather than mixing runs.
+
+With ``text_phrasing="heldout"`` a text model is prompted with each pair's text written in a
+held-out phrasing (:data:`csgpt.annotate.phrasings.HELDOUT`: words, orders and sentences the
+training phrasings never produce), and text following is judged against the pair's own text,
+the describer's note. Such pairs must hold the describer's note (the test split of ``csgpt
+annotate``, with or without ``--phrasings train``); the run refuses pairs whose text is not.
 """
 
 from __future__ import annotations
@@ -16,8 +22,10 @@ import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
+from csgpt.annotate.annotate import describe_row
+from csgpt.annotate.phrasings import phrase, row_seed
 from csgpt.complete import complete, load_model
 from csgpt.complete.settings import DecodingConfig
 from csgpt.dataset.build import iter_rows
@@ -26,10 +34,14 @@ from csgpt.evaluate.metrics import pair_metrics
 from csgpt.evaluate.report import write_report
 from csgpt.evaluate.summary import summarize
 
-__all__ = ["RECORDS", "EvaluateOptions", "evaluate", "select_rows"]
+__all__ = ["RECORDS", "TEXT_PHRASINGS", "EvaluateOptions", "evaluate", "heldout_texts", "select_rows"]
 
 RECORDS = "records.jsonl"
 RUN = "run.json"
+
+TextPhrasing = Literal["describer", "heldout"]
+TEXT_PHRASINGS: tuple[TextPhrasing, ...] = ("describer", "heldout")
+"""What a text model is prompted with: the pair's text, or its held-out phrasing (judged against the text)."""
 
 
 @dataclass(frozen=True, init=False)
@@ -41,6 +53,8 @@ class EvaluateOptions:
         limit: how many of its pairs, drawn with the decoding seed (None: all).
         decoding: the settings of every completion; its seed draws the sample, and pair ``i``
             is completed with seed ``seed + i``; its time limit holds for each pair.
+        text_phrasing: ``describer`` (a text model is prompted with the pair's text) or
+            ``heldout`` (with its held-out phrasing; text following is judged against the text).
 
     ``EvaluateOptions(limit=3, num_candidates=2)``: fields of :class:`DecodingConfig` may be given
     by name, replacing those of ``decoding``.
@@ -49,13 +63,20 @@ class EvaluateOptions:
     split: str = "test"
     limit: int | None = None
     decoding: DecodingConfig = field(default_factory=DecodingConfig)
+    text_phrasing: TextPhrasing = "describer"
 
     def __init__(
-        self, split: str = "test", limit: int | None = None, decoding: DecodingConfig | None = None, **settings: Any
+        self,
+        split: str = "test",
+        limit: int | None = None,
+        decoding: DecodingConfig | None = None,
+        text_phrasing: TextPhrasing = "describer",
+        **settings: Any,
     ) -> None:
         object.__setattr__(self, "split", split)
         object.__setattr__(self, "limit", limit)
         object.__setattr__(self, "decoding", (decoding or DecodingConfig()).with_changes(**settings))
+        object.__setattr__(self, "text_phrasing", text_phrasing)
 
     @property
     def seed(self) -> int:
@@ -70,6 +91,8 @@ class EvaluateOptions:
         problems = self.decoding.problems()
         if self.limit is not None and self.limit < 1:
             problems.insert(0, "--limit must be at least 1")
+        if self.text_phrasing not in TEXT_PHRASINGS:
+            problems.append(f"--text-phrasing must be one of {', '.join(TEXT_PHRASINGS)}, not {self.text_phrasing!r}")
         if problems:
             raise CsgptError("; ".join(problems))
 
@@ -84,6 +107,36 @@ def select_rows(data_dir: Path, options: EvaluateOptions) -> list[tuple[int, dic
     if options.limit is not None and options.limit < len(rows):
         indices = sorted(random.Random(options.seed).sample(indices, options.limit))
     return [(i, rows[i]) for i in indices]
+
+
+def heldout_texts(rows: Sequence[tuple[int, dict[str, Any]]]) -> dict[int, str]:
+    """Each pair's text in a held-out phrasing, by pair index (pairs without text have none).
+
+    Raises:
+        CsgptError: pairs whose text is not the describer's note on their output (all named at once),
+            since the held-out phrasing is written from that note and judged against it.
+    """
+    prompts, problems = {}, []
+    for i, row in rows:
+        text = (row.get("text") or "").strip()
+        if not text:
+            continue
+        try:
+            note = describe_row(row)
+        except CsgptError as e:
+            problems.append(f"pair {i} ({row.get('part_id')}): {e}")
+            continue
+        if note.text != text:
+            problems.append(f"pair {i} ({row.get('part_id')}): {text!r} is not the describer's {note.text!r}")
+            continue
+        prompts[i] = phrase(note, "heldout", row_seed(row))
+    if problems:
+        shown = "; ".join(problems[:5]) + (f"; and {len(problems) - 5} more" if len(problems) > 5 else "")
+        raise CsgptError(
+            f"--text-phrasing heldout needs the describer's notes as texts: {shown}. Annotate the split with "
+            "`csgpt annotate DATA --splits SPLIT --overwrite` (training phrasings go on the train split only)"
+        )
+    return prompts
 
 
 def _file_hash(path: Path) -> str | None:
@@ -137,11 +190,15 @@ def _start(out: Path, run: dict[str, Any]) -> dict[tuple[str, int], dict[str, An
     return done
 
 
-def _measure(row: dict[str, Any], index: int, tag: str, loaded: Any, options: EvaluateOptions) -> dict[str, Any]:
+def _measure(
+    row: dict[str, Any], index: int, tag: str, loaded: Any, options: EvaluateOptions, prompt: str | None
+) -> dict[str, Any]:
+    """One pair completed and measured; ``prompt`` is the text the model is given, when not the pair's own."""
     text = (row.get("text") or "").strip() or None if loaded.with_text else None
+    prompt = (prompt or text) if text else None
     start = time.perf_counter()
     decoding = options.decoding.with_changes(seed=options.decoding.seed + index)
-    result = complete(row["input"], text=text, model=loaded, config=decoding)
+    result = complete(row["input"], text=prompt, model=loaded, config=decoding)
     chosen = result.most_likely
     generated = chosen.text if chosen is not None else None
     metrics = pair_metrics(row["input"], row["output"], generated, text=text or "")
@@ -154,6 +211,7 @@ def _measure(row: dict[str, Any], index: int, tag: str, loaded: Any, options: Ev
         "source": row.get("source"),
         "source_kind": row.get("source_kind"),
         "text": text,
+        "prompt_text": prompt,
         "passed": result.best is not None,
         "timed_out": result.timed_out,
         "rejected": result.rejected,
@@ -195,10 +253,15 @@ def evaluate(
         raise CsgptError("evaluate needs at least one model")
     loaded = [(tag, load_model(m, with_text=tag == "text")) for tag, m in models]
     rows = select_rows(data, options)
+    texted = options.text_phrasing == "heldout" and any(m.with_text for _, m in loaded)
+    prompts = heldout_texts(rows) if texted else {}
+    settings = asdict(options)
+    if options.text_phrasing == "describer":  # as before the option: folders of earlier runs still resume
+        del settings["text_phrasing"]
     run = {
         "data": str(data.resolve()),
         "dataset_json_sha256": _file_hash(data / "dataset.json"),
-        "options": asdict(options),
+        "options": settings,
         "models": {tag: _model_identity(m) for tag, m in loaded},
     }
     done = _start(out, run)
@@ -206,13 +269,13 @@ def evaluate(
     start = time.perf_counter()
     with (out / RECORDS).open("a") as f:
         for tag, m, i, row in tqdm(todo, desc="evaluate", unit="pair", disable=not progress, dynamic_ncols=True):
-            record = _measure(row, i, tag, m, options)
+            record = _measure(row, i, tag, m, options, prompts.get(i))
             f.write(json.dumps(record) + "\n")
             f.flush()
             done[tag, i] = record
     records = list(done.values())
     first = loaded[0][0]
-    summary = summarize(records, model=first)
+    summary = {**summarize(records, model=first), "text_phrasing": options.text_phrasing}
     seconds = sum(r["seconds"] for r in records)
     identity = {
         **{f"model ({tag})": run["models"][tag] for tag, _ in loaded},
@@ -221,6 +284,11 @@ def evaluate(
         "split": options.split,
         "pairs": len(rows),
         "sample": "all" if options.limit is None else f"{len(rows)} drawn with seed {options.seed}",
+        "text phrasing": (
+            "heldout: a text model is prompted with a held-out phrasing of each text, judged against the text"
+            if options.text_phrasing == "heldout"
+            else "describer: a text model is prompted with each pair's text"
+        ),
         "decoding": {
             "grammar": True,
             **options.decoding.to_dict(),
