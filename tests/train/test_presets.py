@@ -61,3 +61,9 @@ def test_preset_sizes(name, low, high):
             return 320
 
     assert low < count_parameters(build_model(PRESETS[name], Vocab())) < high
+
+
+def test_the_word_pretokenizer_is_a_flag():
+    config = config_from(parse("--pretokenizer", "words"))
+    assert config == preset("tiny", pretokenizer="words")
+    config.check()

@@ -1,4 +1,5 @@
 import json
+import re
 import shutil
 
 import pytest
@@ -133,3 +134,16 @@ def test_right_padding_needs_no_attention_mask(rows):
         )
     )
     assert torch.allclose(_forward(model, batch), model(**batch).loss, atol=1e-6)
+
+
+def test_a_text_model_trains_with_the_word_pretokenizer(data_dir, tmp_path):
+    from transformers import AutoTokenizer
+
+    out = tmp_path / "words"
+    train(data_dir, out, tiny_config(max_steps=2, save_steps=2, eval_steps=2, with_text=True, pretokenizer="words"))
+    assert read_model_card(out)["config"]["pretokenizer"] == "words"
+    tokenizer = AutoTokenizer.from_pretrained(out)
+    line = "# text: a round boss on the top face\n"
+    pieces = [tokenizer.decode([i]) for i in tokenizer(line, add_special_tokens=False)["input_ids"]]
+    assert "".join(pieces) == line
+    assert not [p for p in pieces if re.search(r"[A-Za-z] +[A-Za-z]", p)], pieces  # no piece spans two words
