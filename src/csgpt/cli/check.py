@@ -11,6 +11,7 @@ from csgpt.cad.checks import check_cells
 from csgpt.csg.checks import PartCheck
 from csgpt.script import Script, read_completion_file, read_script_file
 from csgpt.script.reader import Limits
+from csgpt.script.reuse import unused_surfaces
 
 __all__ = ["add_parser", "check_report", "format_report"]
 
@@ -56,9 +57,8 @@ def check_report(script: Script, completion: Script | None = None, source: str =
         "valid": result.valid,
     }
     if completion is not None:
-        used = {s for c in completion.cells for s in c.surfaces}
         names = {s: n for n, s in script.names.items()}
-        report["reuse_missing"] = [names.get(s, repr(s)) for s in script.reuse if s not in used]
+        report["reuse_missing"] = [names.get(s, repr(s)) for s in unused_surfaces(completion.cells, script.reuse)]
         report["valid"] = report["valid"] and not report["reuse_missing"]
     return report
 

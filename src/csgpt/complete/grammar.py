@@ -24,21 +24,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from csgpt.script.lines import SURFACE_KEYWORDS
 from csgpt.script.writer import DECIMALS
 
 __all__ = ["AXIS_SURFACES", "SURFACE_FIELDS", "GrammarLimits", "completion_grammar"]
 
 AXIS_SURFACES: dict[str, tuple[str, ...]] = {
-    "XPlane": ("x0",),
-    "YPlane": ("y0",),
-    "ZPlane": ("z0",),
-    "XCylinder": ("y0", "z0", "r"),
-    "YCylinder": ("x0", "z0", "r"),
-    "ZCylinder": ("x0", "y0", "r"),
+    kind: SURFACE_KEYWORDS[kind] for kind in ("XPlane", "YPlane", "ZPlane", "XCylinder", "YCylinder", "ZCylinder")
 }
-"""The axis-aligned surfaces a completion may define, with OpenMC's keywords in the writer's order."""
+"""The axis-aligned surfaces a completion may define, with their keywords in the writer's order."""
 
-SURFACE_FIELDS: dict[str, tuple[str, ...]] = {**AXIS_SURFACES, "Plane": ("a", "b", "c", "d")}
+SURFACE_FIELDS: dict[str, tuple[str, ...]] = {**AXIS_SURFACES, "Plane": SURFACE_KEYWORDS["Plane"]}
 """Every surface a completion may define: the axis-aligned ones and the tilted plane."""
 
 

@@ -8,7 +8,6 @@ may still write keeps the model's own probabilities.
 
 from __future__ import annotations
 
-import re
 from collections.abc import Sequence
 from typing import Any
 
@@ -18,11 +17,9 @@ from csgpt.csg.cells import Cell, Halfspace, Sense
 from csgpt.csg.surfaces import AxisPlane, Surface
 from csgpt.errors import CsgptError, ScriptError
 from csgpt.script import Script, read_completion
+from csgpt.script.lines import OPEN_CELL_LINE, REFERENCE
 
 __all__ = ["CellTokens", "ReferenceGuard"]
-
-_CELL_LINE = re.compile(r"C\d+ = openmc\.Cell\(region=(?P<refs>(?:[+-]S\d+ & )*)(?P<sign>[+-])S(?P<digits>\d*)")
-_REF = re.compile(r"([+-])S(\d+)")
 
 
 class CellTokens:
@@ -80,12 +77,12 @@ class ReferenceGuard:
 
     def __call__(self, row: int, step: str) -> list[int]:
         head, _, line = step.rpartition("\n")
-        at = _CELL_LINE.fullmatch(line)
+        at = OPEN_CELL_LINE.fullmatch(line)
         if at is None:
             return []
         names = self.names(row, head + "\n" if head else "")
         try:
-            written = [Halfspace(names[n], _sense(sign)) for sign, n in _REF.findall(at["refs"])]
+            written = [Halfspace(names[n], _sense(sign)) for sign, n in REFERENCE.findall(at["refs"])]
         except KeyError:
             return []
         sign, digits = at["sign"], at["digits"]

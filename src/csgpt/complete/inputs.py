@@ -10,7 +10,6 @@ rewrite changes past reading (a radius rounded to zero) is refused by its name i
 
 from __future__ import annotations
 
-import re
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -22,6 +21,8 @@ from csgpt.csg.surfaces import Surface
 from csgpt.dataset.canonical import at_origin
 from csgpt.errors import CsgptError, ScriptError, abridged
 from csgpt.script import Script, canonical_script, read_script, read_script_file
+from csgpt.script.lines import SURFACE_LINE
+from csgpt.script.reuse import named_surfaces, undefined_names, unused_surfaces
 from csgpt.script.writer import write_script
 
 __all__ = ["STEP_SUFFIXES", "check_input", "prompted_input", "read_input", "reuse_surfaces", "source_name"]
@@ -29,8 +30,6 @@ __all__ = ["STEP_SUFFIXES", "check_input", "prompted_input", "read_input", "reus
 STEP_SUFFIXES = (".step", ".stp")
 SHOWN_PROBLEMS = 5
 """The most problems of an invalid input that its refusal lists."""
-
-_SURFACE_LINE = re.compile(r"S([1-9][0-9]*) = ")
 
 
 def source_name(source: Script | str | Path) -> str:
@@ -91,12 +90,12 @@ def reuse_surfaces(script: Script, names: Sequence[str] | None) -> tuple[Surface
         return script.reuse
     if not names:
         raise CsgptError("give at least one reuse surface: a completion builds on the surfaces it reuses")
-    missing = [n for n in names if n not in script.names]
+    missing = undefined_names(script, names)
     if missing:
         listed = ", ".join(abridged(n) for n in missing[:SHOWN_PROBLEMS])
         more = f" and {len(missing) - SHOWN_PROBLEMS} more" if len(missing) > SHOWN_PROBLEMS else ""
         raise CsgptError(f"reuse surfaces {listed}{more} are not defined by the input (it defines {_span(script)})")
-    return tuple(dict.fromkeys(script.names[n] for n in names))
+    return named_surfaces(script, names)
 
 
 def _span(script: Script) -> str:
@@ -110,8 +109,8 @@ def prompted_input(script: Script, reuse: tuple[Surface, ...], source: str) -> t
         CsgptError: a reuse surface is used by no cell, or the rewritten input does not read
             back (a number the format's 6 decimals change too much); the error names ``source``.
     """
-    used = {s for c in script.cells for s in c.surfaces}
-    idle = [n for n, s in script.names.items() if s in reuse and s not in used]
+    unused = unused_surfaces(script.cells, reuse)
+    idle = [n for n, s in script.names.items() if s in unused]
     if idle:
         raise CsgptError(f"reuse surfaces {', '.join(idle)} are defined but no cell of the input uses them")
     try:
@@ -125,7 +124,7 @@ def _rewrite_refused(script: Script, reuse: tuple[Surface, ...], error: ScriptEr
     text = write_script(script.cells, reuse)
     lines = text.splitlines()
     line = lines[error.line - 1] if 0 < error.line <= len(lines) else ""
-    m = _SURFACE_LINE.match(line)
+    m = SURFACE_LINE.match(line)
     if m is None:
         return f"{source}: the input, written again in the script format, is refused: {error.reason} (`{line}`)"
     order = list(dict.fromkeys(s for c in script.cells for s in c.surfaces))

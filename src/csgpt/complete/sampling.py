@@ -23,6 +23,7 @@ from typing import Any, Literal, get_args
 from csgpt.complete.budget import Deadline
 from csgpt.complete.model import LoadedModel
 from csgpt.errors import CsgptError
+from csgpt.script.lines import is_cell_line
 
 __all__ = ["FREE", "NOT_YET", "NOW", "CellGuard", "Ending", "Sample", "decoding_threads", "sample_completions"]
 
@@ -99,7 +100,7 @@ class _Lines:
 
     def cell_ended(self, piece: str) -> bool:
         if self.at_start and piece:
-            self.in_cell, self.at_start = piece.startswith("C"), False
+            self.in_cell, self.at_start = is_cell_line(piece), False
         if "\n" not in piece:
             return False
         self.at_start = True

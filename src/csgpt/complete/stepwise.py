@@ -43,6 +43,8 @@ from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import Surface
 from csgpt.errors import CsgptError, ScriptError
 from csgpt.script import Script, read_completion
+from csgpt.script.lines import ends_with_cell
+from csgpt.script.reuse import unused_surfaces
 
 __all__ = ["Grown", "grow_candidates"]
 
@@ -94,7 +96,7 @@ class Grown:
     @property
     def whole(self) -> bool:
         """Whether its text is a whole completion: ended by the model, or stopped after a cell line."""
-        return self.sample.finished or _ends_with_cell(self.sample.text)
+        return self.sample.finished or ends_with_cell(self.sample.text)
 
     @property
     def step_tokens(self) -> tuple[int, ...]:
@@ -108,7 +110,7 @@ class Grown:
 
         It is when it ends with a cell line, and its cells, each sound, use every reuse surface.
         """
-        return bool(self.cells) and self.end_allowed and _ends_with_cell(self.sample.text)
+        return bool(self.cells) and self.end_allowed and ends_with_cell(self.sample.text)
 
     def accept(self, sample: Sample, cells: tuple[Cell, ...]) -> None:
         self.earlier.append((self.sample, self.cells))
@@ -196,11 +198,6 @@ def _defined_again(script: Script, context: Script) -> str | None:
     return None
 
 
-def _uses_all(cells: Sequence[Cell], reuse: Sequence[Surface]) -> bool:
-    used = {s for c in cells for s in c.surfaces}
-    return all(s in used for s in reuse)
-
-
 def grow_candidates(
     loaded: LoadedModel,
     prompt_ids: Sequence[int],
@@ -253,7 +250,7 @@ def grow_candidates(
 
     while any(r.growing for r in rows) and not (deadline is not None and deadline.expired):
         for r in rows:
-            r.end_allowed = _uses_all(r.cells, reuse)
+            r.end_allowed = not unused_surfaces(r.cells, reuse)
         _stop_without_room(rows, max_new_tokens)
         growing = [r for r in rows if r.growing]
         if not growing:
@@ -290,7 +287,7 @@ def grow_candidates(
                 row.reject(sample, "its cell could no longer become sound", redraws, settled)
             elif sample.long:
                 row.reject(sample, f"it wrote {STEP_TOKENS} tokens without a cell line", redraws, settled)
-            elif not _ends_with_cell(sample.text) or len(sample.ids) == len(row.sample.ids):
+            elif not ends_with_cell(sample.text) or len(sample.ids) == len(row.sample.ids):
                 row.stop("it did not end within the token limit", sample)
             else:
                 problem, script = _step_problem(sample.text, context)
@@ -302,7 +299,7 @@ def grow_candidates(
                     row.reject(sample, problem.reason if problem else "it does not parse", redraws, settled)
     for row in rows:
         if row.growing:
-            row.end_allowed = _uses_all(row.cells, reuse)
+            row.end_allowed = not unused_surfaces(row.cells, reuse)
             row.stop(f"the time limit of {deadline.seconds:g} s was reached" if deadline else "it was stopped")
     return rows
 
@@ -322,7 +319,3 @@ def _stop_without_room(rows: Sequence[Grown], max_new_tokens: int) -> None:
                 r.end_now = True  # the end marker needs one token
             else:
                 r.stop(f"no room was left for another cell within {max_new_tokens} tokens")
-
-
-def _ends_with_cell(text: str) -> bool:
-    return text.endswith("\n") and text.splitlines()[-1].startswith("C")

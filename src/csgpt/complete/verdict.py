@@ -16,6 +16,7 @@ from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import Surface
 from csgpt.errors import CsgptError, ScriptError
 from csgpt.script import Script, read_completion
+from csgpt.script.reuse import unused_surfaces
 
 __all__ = ["CHECKS", "CellFault", "FaultKind", "Verdict", "cell_fault", "judge"]
 
@@ -87,8 +88,7 @@ def judge(text: str, context: Script, reuse: Sequence[Surface], finished: bool =
     checks["connected"] = not loose
     if loose:
         problems.append(f"cells {', '.join(loose)} do not touch the input")
-    used = {s for c in script.cells for s in c.surfaces}
-    unused = [_names(context).get(s, "?") for s in reuse if s not in used]
+    unused = [_names(context).get(s, "?") for s in unused_surfaces(script.cells, reuse)]
     checks["reuse_used"] = not unused
     if unused:
         problems.append(f"it does not use {', '.join(unused)} of the reuse line")

@@ -47,7 +47,7 @@ from csgpt.dataset.sources import Source, copies, parse_sources
 from csgpt.dataset.stats import write_source_cell_count_figure
 from csgpt.dataset.subparts import draw_subparts, induced_edges
 from csgpt.errors import CsgptError
-from csgpt.script import read_script_file, write_pair
+from csgpt.script import read_script_file, reuse_names, write_pair
 
 __all__ = [
     "DatasetOptions",
@@ -257,13 +257,11 @@ def _pairs_of(
         if (input_text, output_text) in seen:
             continue
         seen.add((input_text, output_text))
-        reuse_line = input_text.splitlines()[0]
-        reuse = reuse_line.removeprefix("# reuse:").split() if reuse_line.startswith("# reuse:") else []
         rows.append(
             {
                 "input": input_text,
                 "output": output_text,
-                "reuse": reuse,
+                "reuse": reuse_names(input_text),
                 "input_cells": cut,
                 "output_cells": len(cells) - cut,
                 "variant": options.variant,

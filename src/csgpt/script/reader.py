@@ -17,20 +17,19 @@ import ast
 import math
 import re
 import warnings
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import SURFACE_TYPES, Surface
 from csgpt.errors import ScriptError, abridged
+from csgpt.script.header import read_header
+from csgpt.script.lines import CELL_NAME, SURFACE_KEYWORDS, SURFACE_NAME
 from csgpt.script.model import Script
 
 __all__ = ["Limits", "read_completion", "read_completion_file", "read_script", "read_script_file", "read_text"]
 
-SURFACE_NAME = re.compile(r"S[1-9][0-9]*")
-CELL_NAME = re.compile(r"C[1-9][0-9]*")
-HEADER = re.compile(r"#\s*(reuse|text):(.*)")
 LINE_BREAK = re.compile(r"\r\n|\r|\n")  # Python's line breaks, by which line numbers count
 BOM = "\ufeff"
 SMALLEST_DIRECTION = 1e-6
@@ -99,7 +98,7 @@ class _Reader:
 
     def surface(self, kind: str, call: ast.Call) -> Surface:
         cls = SURFACE_TYPES[kind]
-        allowed = [f.name for f in fields(cls)]
+        allowed = SURFACE_KEYWORDS[kind]
         values: dict[str, float] = {}
         for kw in call.keywords:
             if kw.arg not in allowed:
@@ -220,29 +219,6 @@ def _parse(text: str, source: str, limits: Limits) -> ast.Module:
         raise ScriptError(f"unreadable script: {e}", 1, 1, source) from None
 
 
-def _header(text: str, source: str) -> tuple[list[tuple[str, int, int]], str | None]:
-    """Reuse names (with line and column) and text from the leading comment lines."""
-    reuse: list[tuple[str, int, int]] = []
-    note = None
-    for number, line in enumerate(text.splitlines(), start=1):
-        if not line.startswith("#"):
-            break
-        m = HEADER.fullmatch(line.rstrip())
-        if m and m.group(1) == "reuse":
-            start = line.index(":") + 1
-            for word in m.group(2).split():
-                column = line.index(word, start) + 1
-                start = column + len(word) - 1
-                if not SURFACE_NAME.fullmatch(word):
-                    raise ScriptError(
-                        f"reuse line names {abridged(repr(word))}, not a surface S<n>", number, column, source
-                    )
-                reuse.append((word, number, column))
-        elif m:
-            note = m.group(2).strip()
-    return reuse, note
-
-
 def read_script(text: str, source: str = "<script>", limits: Limits = Limits()) -> Script:
     """Read a full script: header comments, ``import openmc``, surfaces and cells.
 
@@ -256,7 +232,7 @@ def read_script(text: str, source: str = "<script>", limits: Limits = Limits()) 
         reader.statement(stmt, allow_import=True)
     if not reader.cells:
         raise ScriptError("the script defines no cell", 1, 1, source)
-    reuse_names, note = _header(text, source)
+    reuse_names, note = read_header(text, source)
     for name, line, column in reuse_names:
         if name not in reader.surfaces:
             raise ScriptError(f"reuse surface {abridged(name)} is not defined", line, column, source)

@@ -24,6 +24,8 @@ from collections.abc import Iterable, Sequence
 
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import Plane, Surface, XPlane, YPlane, ZPlane, parameters
+from csgpt.script.header import header_lines
+from csgpt.script.lines import cell_line
 
 __all__ = [
     "canonical_cell",
@@ -124,20 +126,8 @@ class _Names:
                     args = ", ".join(f"{k}={format_number(v)}" for k, v in parameters(s).items())
                     lines.append(f"{name} = openmc.{type(s).__name__}({args})")
             self.cells += 1
-            region = " & ".join(f"{'+' if h.sense > 0 else '-'}{self.surfaces[h.surface]}" for h in cell.halfspaces)
-            lines.append(f"C{self.cells} = openmc.Cell(region={region})")
+            lines.append(cell_line(self.cells, ((h.sense, self.surfaces[h.surface]) for h in cell.halfspaces)))
         return lines
-
-
-def _header(reuse: Sequence[Surface], text: str | None, names: _Names) -> list[str]:
-    lines = []
-    if reuse:
-        lines.append("# reuse: " + " ".join(names.name(s) for s in reuse))
-    if text is not None:
-        if "\n" in text or "\r" in text:
-            raise ValueError(f"a script's text must be one line, got {text!r}")
-        lines.append(f"# text: {text}")
-    return lines
 
 
 def write_script(cells: Sequence[Cell], reuse: Sequence[Surface] = (), text: str | None = None) -> str:
@@ -152,7 +142,8 @@ def write_script(cells: Sequence[Cell], reuse: Sequence[Surface] = (), text: str
     missing = [s for s in reuse if not names.knows(s)]
     if missing:
         raise ValueError(f"reuse surfaces {missing} are not used by any cell")
-    return "\n".join([*_header(reuse, text, names), "import openmc", *body]) + "\n"
+    header = header_lines([names.name(s) for s in reuse], text)
+    return "\n".join([*header, "import openmc", *body]) + "\n"
 
 
 def reused_surfaces(input_cells: Sequence[Cell], output_cells: Sequence[Cell]) -> tuple[Surface, ...]:

@@ -48,6 +48,7 @@ from csgpt.complete.settings import DecodingConfig
 from csgpt.errors import CsgptError, ScriptError, abridged
 from csgpt.render.views import INPUT_COLOR, OUTPUT_COLORS
 from csgpt.script import Script, read_script
+from csgpt.script.reuse import undefined_names
 from csgpt.serve import page
 from csgpt.serve.body_limit import BodyLimit
 from csgpt.serve.completion import Completer, CompletionOutcome
@@ -393,7 +394,7 @@ def _check_script_size(text: str, limits: UploadLimits) -> None:
 def _check_reuse(reuse: list[str], script: Script) -> list[str]:
     if not reuse:
         raise CsgptError("pick at least one surface to build on: a completion reuses surfaces of the part")
-    unknown = [name for name in reuse if name not in script.names]
+    unknown = undefined_names(script, reuse)
     if unknown:
         shown = ", ".join(abridged(name, MAX_NAME_SHOWN) for name in unknown[:5]) + (" ..." if len(unknown) > 5 else "")
         raise ScriptError(f"reuse surfaces {shown} are not defined in the part", 1, 1, "<reuse>")
