@@ -1,0 +1,44 @@
+"""The format's rules, each from its one module: lines, header and reuse."""
+
+import pytest
+
+from csgpt.errors import ScriptError
+from csgpt.examples import EXAMPLES
+from csgpt.script import read_script, reuse_names, write_pair, write_script
+from csgpt.script.lines import OPEN_CELL_LINE, REFERENCE, SURFACE_KEYWORDS, ends_with_cell, is_cell_line
+from csgpt.script.reuse import named_surfaces, undefined_names, unused_surfaces
+
+
+def test_the_writer_and_the_rules_agree_on_every_line():
+    cells = EXAMPLES["manifold"]().cells
+    input_text, output_text = write_pair(cells[:1], cells[1:], text="a side port")
+    for line in output_text.splitlines():
+        assert is_cell_line(line) == line.startswith("C")
+        if is_cell_line(line):
+            head = line[: line.rindex("S") + 1]  # up to the last reference's S
+            assert OPEN_CELL_LINE.fullmatch(head) is not None
+    assert ends_with_cell(output_text) and not ends_with_cell(output_text.rstrip("\n"))
+    script = read_script(input_text)
+    assert reuse_names(input_text) == [n for n, s in script.names.items() if s in script.reuse]
+    assert REFERENCE.findall("+S1 & -S12") == [("+", "1"), ("-", "12")]
+
+
+def test_surface_keywords_are_openmc_s_in_its_order():
+    assert SURFACE_KEYWORDS["ZCylinder"] == ("x0", "y0", "r")
+    assert SURFACE_KEYWORDS["Plane"] == ("a", "b", "c", "d")
+
+
+def test_reuse_line_of_a_script_without_one_is_empty_and_a_bad_one_is_refused():
+    assert reuse_names(write_script(EXAMPLES["boss_plate"]().cells)) == []
+    with pytest.raises(ScriptError, match="not a surface"):
+        reuse_names("# reuse: S1 X2\nimport openmc\n")
+
+
+def test_reuse_names_and_their_use():
+    script = read_script(write_script(EXAMPLES["boss_plate"]().cells))
+    s1, s2 = script.names["S1"], script.names["S2"]
+    assert undefined_names(script, ["S1", "S999", "T"]) == ["S999", "T"]
+    assert named_surfaces(script, ["S2", "S1", "S2"]) == (s2, s1)
+    used = [c for c in script.cells if s1 in c.surfaces]
+    assert unused_surfaces(used, [s1]) == []
+    assert unused_surfaces((), [s2, s1]) == [s2, s1]
