@@ -184,7 +184,7 @@ HELDOUT = Phrasing(
     spelt=True,
     withs=("featuring", "that has"),
     each=("apiece",),
-    having=(", {n} of them featuring {details}", "({n} of those featuring {details})"),
+    having=("({n} of those featuring {details})", "({n} among them featuring {details})"),
     placed_first=(True, False),
     all_placed=("{place}: {list}", "{list}, every one {place}"),
     more=("{n} further {pieces}", "{n} additional {pieces}"),
@@ -277,8 +277,7 @@ class _Writer:
             joined = " and ".join(details)
             if f.having is not None:
                 number = _NUMBERS[f.having] if self.table.spelt and f.having < len(_NUMBERS) else str(f.having)
-                having = self.pick("having", "", self.table.having).format(n=number, details=joined)
-                words += having if having.startswith(",") else f" {having}"
+                words += " " + self.pick("having", "", self.table.having).format(n=number, details=joined)
             else:
                 with_ = self.pick("with", "", self.table.withs)
                 words += f" {with_} {joined}" + (f" {self.pick('each', '', self.table.each)}" if f.count > 1 else "")
