@@ -1,6 +1,7 @@
 """Text for the output of each pair: an offline note read off the cells, or a vision-language model.
 
-:func:`csgpt.annotate.describe.describe` writes the offline note for one pair;
+:func:`csgpt.annotate.describe.describe` writes the offline note for one pair, and
+:func:`csgpt.annotate.phrasings.phrase` the same note in a training or a held-out phrasing;
 :func:`annotate_dataset` fills the text column of a dataset folder with either annotator;
 :class:`VlmClient` asks an OpenAI-compatible endpoint with the paper's prompt (:data:`PAPER_PROMPT`).
 """
