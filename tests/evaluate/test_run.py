@@ -153,3 +153,27 @@ def test_the_command_takes_the_text_phrasing():
     args = parser.parse_args(["evaluate", "--data", "d", "-o", "o", "--text-phrasing", "heldout"])
     assert args.text_phrasing == "heldout"
     assert parser.parse_args(["evaluate", "--data", "d", "-o", "o"]).text_phrasing == "describer"
+
+
+def test_sources_keep_only_their_pairs_and_an_unknown_one_is_refused(data_dir):  # noqa: F811
+    from csgpt.evaluate.run import select_rows
+
+    every = select_rows(data_dir, EvaluateOptions())
+    kinds = {row["source_kind"] for _, row in every}
+    kind = sorted(kinds)[0]
+    kept = select_rows(data_dir, EvaluateOptions(sources=[kind], limit=2))
+    assert len(kept) == 2 and all(row["source_kind"] == kind for _, row in kept)
+    with pytest.raises(CsgptError, match="no test pairs of nowhere; its sources are"):
+        select_rows(data_dir, EvaluateOptions(sources=["nowhere"]))
+
+
+def test_the_command_takes_sources():
+    import argparse
+
+    from csgpt.cli import evaluate as command
+
+    parser = argparse.ArgumentParser()
+    command.add_parser(parser.add_subparsers())
+    args = parser.parse_args(["evaluate", "--data", "d", "-o", "o", "--source", "real", "--source", "synthetic"])
+    assert args.sources == ["real", "synthetic"]
+    assert parser.parse_args(["evaluate", "--data", "d", "-o", "o"]).sources is None

@@ -37,6 +37,13 @@ def add_parser(sub: Any) -> None:
         help="describer: prompt a text model with each pair's text; heldout: with a phrasing of it that training "
         "never uses (synonyms, other order, a sentence around it), text following judged against the text",
     )
+    p.add_argument(
+        "--source",
+        action="append",
+        dest="sources",
+        metavar="NAME",
+        help="only the pairs of this source (mfcad, abc, kicad, synthetic) or kind (real, synthetic); may be repeated",
+    )
     add_config_flags(p.add_argument_group("decoding (of every pair)"), DecodingConfig, d.decoding)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
@@ -47,7 +54,11 @@ def run(args: argparse.Namespace) -> int:
     from csgpt.evaluate.run import EvaluateOptions, evaluate
 
     options = EvaluateOptions(
-        args.split, args.limit, DecodingConfig(**given_fields(args, DecodingConfig)), text_phrasing=args.text_phrasing
+        args.split,
+        args.limit,
+        DecodingConfig(**given_fields(args, DecodingConfig)),
+        text_phrasing=args.text_phrasing,
+        sources=args.sources,
     )
     models: list[tuple[str, str | None]] = [("no_text" if args.text_model else "model", args.model)]
     if args.text_model:

@@ -55,6 +55,8 @@ class EvaluateOptions:
             is completed with seed ``seed + i``; its time limit holds for each pair.
         text_phrasing: ``describer`` (a text model is prompted with the pair's text) or
             ``heldout`` (with its held-out phrasing; text following is judged against the text).
+        sources: only the pairs of these sources, each a source's name (``mfcad``) or kind
+            (``real``, ``synthetic``); None: every pair. The sample is drawn from those pairs.
 
     ``EvaluateOptions(limit=3, num_candidates=2)``: fields of :class:`DecodingConfig` may be given
     by name, replacing those of ``decoding``.
@@ -64,6 +66,7 @@ class EvaluateOptions:
     limit: int | None = None
     decoding: DecodingConfig = field(default_factory=DecodingConfig)
     text_phrasing: TextPhrasing = "describer"
+    sources: tuple[str, ...] | None = None
 
     def __init__(
         self,
@@ -71,12 +74,14 @@ class EvaluateOptions:
         limit: int | None = None,
         decoding: DecodingConfig | None = None,
         text_phrasing: TextPhrasing = "describer",
+        sources: Sequence[str] | None = None,
         **settings: Any,
     ) -> None:
         object.__setattr__(self, "split", split)
         object.__setattr__(self, "limit", limit)
         object.__setattr__(self, "decoding", (decoding or DecodingConfig()).with_changes(**settings))
         object.__setattr__(self, "text_phrasing", text_phrasing)
+        object.__setattr__(self, "sources", tuple(sources) if sources else None)
 
     @property
     def seed(self) -> int:
@@ -103,6 +108,15 @@ def select_rows(data_dir: Path, options: EvaluateOptions) -> list[tuple[int, dic
     rows = list(iter_rows(data_dir, options.split))
     if not rows:
         raise CsgptError(f"{data_dir}: no {options.split} pairs; is it a `csgpt dataset` folder?")
+    if options.sources is not None:
+        wanted = set(options.sources)
+        known = {r.get(k) for r in rows for k in ("source", "source_kind")} - {None}
+        if not wanted & known:
+            raise CsgptError(
+                f"{data_dir}: no {options.split} pairs of {', '.join(sorted(wanted))}; "
+                f"its sources are {', '.join(sorted(known)) or 'not recorded'}"
+            )
+        rows = [r for r in rows if r.get("source") in wanted or r.get("source_kind") in wanted]
     indices = list(range(len(rows)))
     if options.limit is not None and options.limit < len(rows):
         indices = sorted(random.Random(options.seed).sample(indices, options.limit))
@@ -256,8 +270,9 @@ def evaluate(
     texted = options.text_phrasing == "heldout" and any(m.with_text for _, m in loaded)
     prompts = heldout_texts(rows) if texted else {}
     settings = asdict(options)
-    if options.text_phrasing == "describer":  # as before the option: folders of earlier runs still resume
-        del settings["text_phrasing"]
+    for name, default in (("text_phrasing", "describer"), ("sources", None)):
+        if settings[name] == default:  # as before the option: folders of earlier runs still resume
+            del settings[name]
     run = {
         "data": str(data.resolve()),
         "dataset_json_sha256": _file_hash(data / "dataset.json"),
@@ -282,6 +297,7 @@ def evaluate(
         "data": run["data"],
         "dataset.json sha256": run["dataset_json_sha256"],
         "split": options.split,
+        "sources": "all" if options.sources is None else ", ".join(options.sources),
         "pairs": len(rows),
         "sample": "all" if options.limit is None else f"{len(rows)} drawn with seed {options.seed}",
         "text phrasing": (
