@@ -237,41 +237,87 @@ def complete(
     decoding = (config or DecodingConfig()).with_changes(**settings)
     decoding.check()
     say = progress or (lambda _: None)
-    text = (text or "").strip() or None
+    prompt = _prompt(source, reuse, (text or "").strip() or None, say)
+    loaded = _model(model, prompt.text, say)
+    return _search(_Search(loaded, prompt, decoding, constrained, limits, say))
+
+
+@dataclass(frozen=True)
+class _Prompt:
+    """The input as the model is prompted with it.
+
+    Attributes:
+        script: the input part as prompted (named as in ``input_script``).
+        input_script: the input written in the script format, with its reuse line.
+        reuse: the surfaces the completion must use.
+        text: the text of the prompt, if any.
+    """
+
+    script: Script
+    input_script: str
+    reuse: tuple[Surface, ...]
+    text: str | None
+
+
+@dataclass(frozen=True)
+class _Search:
+    """What a search for a completion works with: the model, the prompt and the settings."""
+
+    loaded: LoadedModel
+    prompt: _Prompt
+    decoding: DecodingConfig
+    constrained: bool
+    limits: GrammarLimits
+    say: ProgressCallback
+
+
+def _prompt(
+    source: Script | str | Path, reuse: Sequence[str] | None, text: str | None, say: ProgressCallback
+) -> _Prompt:
+    """Read the input, write it again as the prompt and check it (see :mod:`csgpt.complete.inputs`)."""
     say(Progress("reading the input"))
     name = source_name(source)
     script = read_input(source)
-    surfaces = reuse_surfaces(script, reuse)
-    prompted, input_script = prompted_input(script, surfaces, name)
-    surfaces = tuple(s for s in prompted.reuse)
+    prompted, input_script = prompted_input(script, reuse_surfaces(script, reuse), name)
     say(Progress("checking the input"))
     check_input(prompted.cells, name)
+    return _Prompt(prompted, input_script, tuple(s for s in prompted.reuse), text)
+
+
+def _model(model: LoadedModel | str | Path | None, text: str | None, say: ProgressCallback) -> LoadedModel:
+    """The model, loaded unless it is; one trained without texts is refused for a text."""
     say(Progress("loading the model"))
     loaded = model if isinstance(model, LoadedModel) else load_model(model, with_text=text is not None)
     if text is not None and not loaded.with_text:
         raise CsgptError(
             f"the model {loaded.folder} was trained without texts: leave out the text, or use a text model"
         )
+    return loaded
+
+
+def _search(search: _Search) -> Completion:
+    """Sample the candidates and check them, within the time limit; the most likely that passed is the best."""
+    prompt, decoding, say = search.prompt, search.decoding, search.say
     start = time.perf_counter()
     deadline = Deadline(decoding.time_limit)
     with decoding_threads(decoding.threads):
-        samples = _sample(loaded, input_script, text, prompted, surfaces, decoding, constrained, limits, deadline, say)
+        samples = _sample(search, deadline)
     timed_out = deadline.expired
     say(Progress("checking the candidates", seconds_left=deadline.left, time_limit=deadline.seconds))
     checking = time.perf_counter()
-    candidates = _check_candidates(samples, prompted, surfaces, deadline)
+    candidates = _check_candidates(samples, prompt.script, prompt.reuse, deadline)
     timings = {"sampling": checking - start, "checks": time.perf_counter() - checking}
     passed = [c for c in candidates if c.passed]
     best = max(passed, key=lambda c: c.log_prob) if passed else None
     return Completion(
-        prompted,
-        input_script,
-        surfaces,
-        text,
+        prompt.script,
+        prompt.input_script,
+        prompt.reuse,
+        prompt.text,
         tuple(candidates),
         best,
         time.perf_counter() - start,
-        {"model": str(loaded.folder), **decoding.to_dict(), "constrained": constrained},
+        {"model": str(search.loaded.folder), **decoding.to_dict(), "constrained": search.constrained},
         timings,
         timed_out,
     )
@@ -282,23 +328,17 @@ def complete(
 _Sampled = tuple[Sample, str | None, int, int, bool]
 
 
-def _sample(
-    loaded: LoadedModel,
-    input_script: str,
-    text: str | None,
-    prompted: Script,
-    surfaces: tuple[Surface, ...],
-    decoding: DecodingConfig,
-    constrained: bool,
-    limits: GrammarLimits,
-    deadline: Deadline,
-    say: ProgressCallback,
-) -> list[_Sampled]:
+def _sample(search: _Search, deadline: Deadline) -> list[_Sampled]:
     """Sample the candidates: grown cell by cell (``decoding.stepwise``) or whole, until done or time is up."""
     from csgpt.train.prompts import encode_prompt
 
-    prompt_ids = encode_prompt(loaded.tokenizer, input_script, text)
-    grammar = loaded.grammar(len(prompted.names), len(prompted.cells), limits) if constrained else None
+    loaded, prompt, decoding, say = search.loaded, search.prompt, search.decoding, search.say
+    prompt_ids = encode_prompt(loaded.tokenizer, prompt.input_script, prompt.text)
+    grammar = (
+        loaded.grammar(len(prompt.script.names), len(prompt.script.cells), search.limits)
+        if search.constrained
+        else None
+    )
     count = 1 if decoding.temperature == 0 else decoding.num_candidates
     say(Progress("sampling", candidates=count, seconds_left=deadline.left, time_limit=deadline.seconds))
     common: dict[str, Any] = {
@@ -311,7 +351,7 @@ def _sample(
     }
     if decoding.stepwise:
         grown = grow_candidates(
-            loaded, prompt_ids, prompted, surfaces, redraws=decoding.redraws, progress=say, **common
+            loaded, prompt_ids, prompt.script, prompt.reuse, redraws=decoding.redraws, progress=say, **common
         )
         return [(g.sample, None if g.whole else g.gave_up, g.redraws, g.unjudged, g.cut_short) for g in grown]
 
