@@ -131,7 +131,7 @@ def test_a_running_completion_and_an_opening_part_can_be_cancelled(
 ):
     import threading
 
-    import csgpt.serve.app as app_module
+    import csgpt.serve.api as api_module
 
     started, release, seen = held_completion
     converting, converted = threading.Event(), threading.Event()
@@ -143,7 +143,7 @@ def test_a_running_completion_and_an_opening_part_can_be_cancelled(
         report("meshing", None)  # where a cancelled conversion stops
         raise AssertionError("a cancelled conversion went on")
 
-    monkeypatch.setattr(app_module, "step_part", slow_step_part)
+    monkeypatch.setattr(api_module, "step_part", slow_step_part)
     page = browser.page
     with serve(create_app(model="/nonexistent/model")) as url:
         open_example(page, url, PART, KEEP)

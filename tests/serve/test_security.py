@@ -185,11 +185,11 @@ def test_a_page_of_another_origin_cannot_upload_a_part(serve, tmp_path, monkeypa
     from fastapi import FastAPI
     from fastapi.responses import HTMLResponse
 
-    import csgpt.serve.app as app_module
+    import csgpt.serve.api as api_module
 
     opened: list[str] = []
-    read = app_module.script_part
-    monkeypatch.setattr(app_module, "script_part", lambda text, name="script": opened.append(name) or read(text, name))
+    read = api_module.script_part
+    monkeypatch.setattr(api_module, "script_part", lambda text, name="script": opened.append(name) or read(text, name))
 
     with serve(create_app(model="/nonexistent/model")) as target:
         attacker = FastAPI()
