@@ -30,3 +30,17 @@ def test_a_shipped_model_carries_its_evaluation_and_completes(data_dir, model_di
     assert load_model(shipped).with_text is False
     with pytest.raises(CsgptError, match="no records of model 'text'"):
         ship_model(model_dir, tmp_path / "other", tmp_path / "eval", "text")
+
+
+def test_several_evaluations_are_taken_together_with_a_column_per_source(data_dir, model_dir, tmp_path):  # noqa: F811
+    from csgpt.evaluate.run import EvaluateOptions, evaluate
+    from csgpt.evaluate.ship import ship_model
+
+    for name, limit in (("a", 2), ("b", 1)):
+        options = EvaluateOptions(limit=limit, num_candidates=1, max_new_tokens=16, seed=limit)
+        evaluate(data_dir, tmp_path / name, [("no_text", model_dir)], options, progress=False)
+    shipped = ship_model(model_dir, tmp_path / "shipped", [tmp_path / "a", tmp_path / "b"], "no_text")
+    card = json.loads((shipped / "csgpt.json").read_text())
+    assert card["evaluation"]["table1"]["pairs"] == 3 and len(card["evaluation"]["runs"]) == 2
+    assert card["evaluation"]["by_source"]
+    assert "By source" in (shipped / "README.md").read_text()

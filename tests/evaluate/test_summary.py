@@ -104,3 +104,10 @@ def test_table1_by_source_puts_the_real_split_beside_the_synthetic_one():
     # One source alone: no group beside it; records that do not name their source: no table.
     assert list(summarize(records[:2])["by_source"]) == ["synthetic"]
     assert summarize(RECORDS)["by_source"] == {}
+
+
+def test_seconds_per_pair_median_p95_and_max_by_nearest_rank():
+    records = [{**record(1, 1, 1), "seconds": s} for s in [5.0, 1.0, 3.0, 2.0, 4.0, 60.0, 6.0, 7.0, 8.0, 9.0]]
+    t = summarize(records)["table1"]
+    assert (t["seconds_p50"], t["seconds_p95"], t["seconds_max"]) == (5.0, 60.0, 60.0)
+    assert summarize([record(1, 1, 1)])["table1"]["seconds_p50"] is None  # no seconds recorded

@@ -70,6 +70,9 @@ def table1(summary: Mapping[str, Any], paper_variant: str = PAPER_BEST) -> list[
     rows.append(["Candidates rejected (total / per pair)", rejected, NONE])
     rows.append(["A candidate passed every check (share of pairs)", _number(ours.get("passed")), NONE])
     rows.append(["Seconds per pair (mean)", _number(ours.get("seconds_mean"), 1), NONE])
+    if ours.get("seconds_p50") is not None:
+        spread = " / ".join(_number(ours.get(k), 1) for k in ("seconds_p50", "seconds_p95", "seconds_max"))
+        rows.append(["Seconds per pair (p50 / p95 / max)", spread, NONE])
     if ours.get("text_following_pairs"):
         score = f"{_number(ours.get('text_following'))} (of {ours['text_following_pairs']})"
         rows.append([EXTRA_METRICS["text_following"], score, NONE])
@@ -98,9 +101,11 @@ def source_table(summary: Mapping[str, Any], paper_variant: str = PAPER_BEST) ->
             row.append(value)
         rows.append([*row, _number(paper.get(metric))])
     extra = [("iou", EXTRA_METRICS["iou"]), ("passed", "A candidate passed every check (share of pairs)"),
-             ("seconds_mean", "Seconds per pair (mean)"), ("pairs", "Pairs")]  # fmt: skip
+             ("seconds_mean", "Seconds per pair (mean)"), ("seconds_p50", "Seconds per pair (p50)"),
+             ("seconds_p95", "Seconds per pair (p95)"), ("seconds_max", "Seconds per pair (max)"),
+             ("pairs", "Pairs")]  # fmt: skip
     for metric, name in extra:
-        digits = 1 if metric == "seconds_mean" else 3
+        digits = 1 if metric.startswith("seconds") else 3
         rows.append([name, *(_number(g["table1"].get(metric), digits) for g in groups.values()), NONE])
     return _table(header, rows)
 

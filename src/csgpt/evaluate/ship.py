@@ -4,7 +4,10 @@ Copies weights, configs and tokenizer of a ``csgpt train`` folder (not its check
 ``csgpt.json`` the Table 1 numbers that ``csgpt evaluate`` measured for it, and writes
 ``README.md``: data, configuration, tokens seen, training time and those numbers.
 
-    python -m csgpt.evaluate.ship MODEL_DIR DEST --evaluation EVAL_DIR [--tag no_text]
+    python -m csgpt.evaluate.ship MODEL_DIR DEST --evaluation EVAL_DIR [--evaluation EVAL_DIR ...] [--tag no_text]
+
+Several evaluations (the real test split's pairs in one folder, the synthetic one's in another)
+are taken together: the card's Table 1 is over all their pairs, with a column per source.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from csgpt.errors import CsgptError
-from csgpt.evaluate.report import table1
+from csgpt.evaluate.report import source_table, table1
 from csgpt.evaluate.run import RECORDS
 from csgpt.evaluate.summary import summarize
 from csgpt.train.model_card import MODEL_CARD, read_model_card
@@ -36,14 +39,25 @@ SHIPPED_FILES = (
 )
 
 
-def _evaluation(folder: Path, tag: str) -> dict[str, Any]:
+def _records(folder: Path, tag: str) -> list[dict[str, Any]]:
     records = [json.loads(line) for line in (folder / RECORDS).read_text().splitlines()]
     mine = [r for r in records if r["model"] == tag]
     if not mine:
         raise CsgptError(f"{folder}: no records of model {tag!r}; tags there: {sorted({r['model'] for r in records})}")
-    run = json.loads((folder / "run.json").read_text())
-    summary = summarize(mine, model=tag)
-    return {"run": run, "table1": summary["table1"], "table3": summary["table3"]["models"][tag]}
+    return mine
+
+
+def _evaluation(folders: Sequence[Path], tag: str) -> dict[str, Any]:
+    """The numbers of ``tag``'s records in every folder together; ``run`` is the first folder's run."""
+    records = [r for folder in folders for r in _records(folder, tag)]
+    runs = [json.loads((folder / "run.json").read_text()) for folder in folders]
+    summary = summarize(records, model=tag)
+    out = {"run": runs[0], "table1": summary["table1"], "table3": summary["table3"]["models"][tag]}
+    if len(runs) > 1:
+        out["runs"] = runs
+    if summary["by_source"]:
+        out["by_source"] = summary["by_source"]
+    return out
 
 
 def _card_text(card: dict[str, Any]) -> str:
@@ -88,11 +102,17 @@ def _card_text(card: dict[str, Any]) -> str:
             *table1({"table1": evaluation["table1"]}),
             "",
         ]
+        if evaluation.get("by_source"):
+            lines += ["By source (the real sources together in `real`):", "", *source_table(evaluation), ""]
     return "\n".join(lines)
 
 
-def ship_model(model_dir: str | Path, dest: str | Path, evaluation: str | Path | None, tag: str) -> Path:
+def ship_model(
+    model_dir: str | Path, dest: str | Path, evaluation: str | Path | Sequence[str | Path] | None, tag: str
+) -> Path:
     """Copy a model into ``dest`` with its evaluation in ``csgpt.json`` and a ``README.md``.
+
+    ``evaluation`` is a ``csgpt evaluate`` folder, or several taken together (see the module's docstring).
 
     Raises:
         CsgptError: the model folder is incomplete, or the evaluation has no records of ``tag``.
@@ -108,7 +128,8 @@ def ship_model(model_dir: str | Path, dest: str | Path, evaluation: str | Path |
     if not (tmp / "model.safetensors").exists():
         raise CsgptError(f"{src}: no model.safetensors")
     if evaluation is not None:
-        card["evaluation"] = _evaluation(Path(evaluation), tag)
+        folders = [evaluation] if isinstance(evaluation, (str, Path)) else list(evaluation)
+        card["evaluation"] = _evaluation([Path(f) for f in folders], tag)
     (tmp / MODEL_CARD).write_text(json.dumps(card, indent=1, sort_keys=True) + "\n")
     (tmp / "README.md").write_text(_card_text(card))
     shutil.rmtree(out, ignore_errors=True)
@@ -120,7 +141,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("model", help="a `csgpt train` output folder")
     parser.add_argument("dest", help="where to put the shipped model (replaced)")
-    parser.add_argument("--evaluation", help="a `csgpt evaluate` output folder that evaluated this model")
+    parser.add_argument(
+        "--evaluation",
+        action="append",
+        help="a `csgpt evaluate` output folder that evaluated this model; may be repeated (taken together)",
+    )
     parser.add_argument("--tag", help="the model's tag in the evaluation (default: text or no_text, from its card)")
     args = parser.parse_args(argv)
     tag = args.tag or ("text" if read_model_card(args.model)["prompt"]["with_text"] else "no_text")

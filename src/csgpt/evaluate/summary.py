@@ -17,6 +17,8 @@
 
 from __future__ import annotations
 
+import math
+
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
@@ -40,6 +42,13 @@ def _mean(values: Iterable[float | bool | None]) -> tuple[float | None, int]:
     return (sum(kept) / len(kept) if kept else None), len(kept)
 
 
+def _quantile(ordered: Sequence[float], share: float) -> float | None:
+    """The value below which ``share`` of ``ordered`` lies (nearest rank; the largest at 1)."""
+    if not ordered:
+        return None
+    return ordered[min(len(ordered) - 1, max(0, math.ceil(share * len(ordered)) - 1))]
+
+
 def _share(part: int, whole: int) -> float | None:
     return part / whole if whole else None
 
@@ -57,6 +66,9 @@ def _table1(records: Sequence[Record]) -> tuple[dict[str, Any], dict[str, int]]:
     )
     table["passed"], table["passed_pairs"] = _mean(r.get("passed") for r in records)
     table["seconds_mean"] = _mean(r.get("seconds") for r in records)[0]
+    seconds = sorted(r["seconds"] for r in records if r.get("seconds") is not None)
+    for name, share in (("seconds_p50", 0.5), ("seconds_p95", 0.95), ("seconds_max", 1.0)):
+        table[name] = _quantile(seconds, share)
     rejected = [r["rejected"] for r in records if r.get("rejected") is not None]
     table["rejected_total"] = sum(rejected) if rejected else None
     table["rejected_mean"] = _mean(rejected)[0]
