@@ -67,3 +67,12 @@ def test_the_word_pretokenizer_is_a_flag():
     config = config_from(parse("--pretokenizer", "words"))
     assert config == preset("tiny", pretokenizer="words")
     config.check()
+
+
+def test_a_config_saved_before_the_adamw_fields_loads_with_their_defaults():
+    saved = {k: v for k, v in PRESETS["tiny"].to_dict().items() if not k.startswith("adam_")}
+    config = TrainConfig.from_dict({**saved, "a_field_from_elsewhere": 1})
+    assert config == PRESETS["tiny"]
+    assert (config.adam_beta1, config.adam_beta2, config.adam_eps) == (0.9, 0.95, 1e-8)
+    with pytest.raises(CsgptError, match="--adam-beta1 and --adam-beta2 .*--adam-eps must be positive"):
+        preset("tiny", adam_beta2=1.0, adam_eps=0.0).check()

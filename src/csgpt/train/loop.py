@@ -1,4 +1,10 @@
-"""A training run, top to bottom: setup, data, model, fit (evaluating and checkpointing), save.
+"""A training run, top to bottom: setup, data, model, fit (evaluating and checkpointing), finish.
+
+:func:`train` reads as those steps: :func:`_start` decides whether the run is fresh or resumed,
+:func:`_setup` makes the accelerator, :func:`_load_data` the tokenizer and the encoded splits,
+:func:`_build` the model, optimizer and schedule, :func:`_restore` the checkpoint's
+:class:`LoopState`, :func:`_fit` the loop (one :func:`_optimizer_step` at a time, then
+:func:`_after_step` logs, evaluates and saves), and :func:`_finish` the model folder.
 
 The same code runs on a CPU, one GPU, or several under ``accelerate launch``: accelerate's
 :class:`~accelerate.Accelerator` places the model, wraps it for data parallelism and mixed
@@ -12,9 +18,9 @@ from __future__ import annotations
 import json
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from contextlib import nullcontext
-from dataclasses import dataclass, fields
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -26,11 +32,10 @@ from csgpt.train.data import collate, data_identity, epoch_batches, read_split
 from csgpt.train.model import build_model, build_tokenizer, count_parameters
 from csgpt.train.model_card import MODEL_CARD, write_model_card
 from csgpt.train.presets import RESUMABLE_FIELDS, TrainConfig
+from csgpt.train.progress import LOG, Progress, truncate_log, write_curve
 from csgpt.train.prompts import IGNORE_INDEX, PROMPT_FORMAT, Example, encode_examples, format_fingerprint
 
-__all__ = ["TrainResult", "evaluate", "train"]
-
-LOG = "train_log.jsonl"
+__all__ = ["LOG", "LoopState", "TrainResult", "evaluate", "train"]
 
 
 @dataclass(frozen=True)
@@ -48,6 +53,117 @@ class TrainResult:
     too_long: int
 
 
+@dataclass
+class LoopState:
+    """How far a run has got: what a checkpoint's ``state.json`` keeps besides the config and the data."""
+
+    step: int = 0
+    tokens_seen: int = 0
+    target_tokens_seen: int = 0
+    train_seconds: float = 0.0
+    wall_seconds: float = 0.0
+    resumed_from: list[int] = field(default_factory=list)  # the steps a run was resumed at
+    eval_loss: float | None = None
+    train_loss: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, saved: dict[str, Any]) -> LoopState:
+        """The state of a ``state.json`` (its config and data are the caller's to read)."""
+        known = {f.name for f in fields(cls)}
+        return cls(**{k: v for k, v in saved.items() if k in known})
+
+
+@dataclass(frozen=True)
+class _Data:
+    """The tokenizer, the encoded splits, and how the train split makes optimizer steps."""
+
+    tokenizer: Any
+    examples: list[Example]
+    eval_examples: list[Example]
+    too_long: int  # train pairs left out: longer than the context
+    lengths: list[int]
+    per_step: int  # batches per optimizer step, all processes together
+    steps_per_epoch: int
+    total: int  # the run's optimizer steps
+
+
+@dataclass(frozen=True)
+class _Run:
+    """What the loop works with, fixed for the whole run."""
+
+    out: Path
+    config: TrainConfig
+    identity: dict[str, Any]
+    accelerator: Any
+    precision: str
+    data: _Data
+    model: Any
+    optimizer: Any
+    scheduler: Any
+    wall_start: float  # time.perf_counter() when this process started the run
+    wall_before: float  # wall seconds of the runs before a resume
+
+    def wall_seconds(self) -> float:
+        return self.wall_before + time.perf_counter() - self.wall_start
+
+
+def train(data_dir: str | Path, output_dir: str | Path, config: TrainConfig, resume: bool = False) -> TrainResult:
+    """Train a model on a dataset folder and write a self-contained model folder.
+
+    Args:
+        data_dir: a folder of ``train-*.parquet`` (and ``test-*.parquet``) shards from ``csgpt dataset``.
+        output_dir: the model folder: weights, ``config.json``, tokenizer, ``csgpt.json``,
+            ``train_log.jsonl``, ``loss.png`` and ``checkpoints/``.
+        config: the settings (see :mod:`csgpt.train.presets`).
+        resume: continue from the newest checkpoint in ``output_dir``.
+
+    Raises:
+        CsgptError: bad settings, a missing or empty dataset, an output folder that already
+            holds a run (without ``resume``) or none to resume, or a base model that cannot be loaded.
+    """
+    config.check()
+    out = Path(output_dir)
+    identity = data_identity(data_dir)
+    config, checkpoint = _start(out, config, identity, resume)
+    accelerator, precision = _setup(config)
+    wall_start = time.perf_counter()
+    data = _load_data(data_dir, out, config, accelerator, fresh=checkpoint is None)
+    model, optimizer, scheduler = _build(config, data, precision, accelerator)
+    state = _restore(checkpoint, out, model, optimizer, scheduler, accelerator)
+    run = _Run(
+        out, config, identity, accelerator, precision, data, model, optimizer, scheduler, wall_start, state.wall_seconds
+    )
+    _fit(run, state)
+    return _finish(run, state)
+
+
+# Setup: the run's config and checkpoint, the accelerator.
+
+
+def _start(out: Path, config: TrainConfig, identity: dict[str, Any], resume: bool) -> tuple[TrainConfig, Path | None]:
+    """The config a run goes on with, and the checkpoint it resumes from (None for a fresh run).
+
+    Raises:
+        CsgptError: nothing to resume, other data or settings than the run's, or a run already there.
+    """
+    checkpoint = latest_checkpoint(out)
+    if not resume:
+        if checkpoint is not None or (out / MODEL_CARD).exists():
+            raise CsgptError(
+                f"{out} already holds a training run; add --resume to continue it, or train into another -o"
+            )
+        return config, None
+    if checkpoint is None:
+        raise CsgptError(f"{out}: no checkpoint to resume; start the run without --resume")
+    saved = json.loads((checkpoint / "state.json").read_text())
+    if saved["data"]["shards"] != identity["shards"]:
+        raise CsgptError(f"{identity['path']}: not the data the run in {out} started on (its shards differ)")
+    return _resumed_config(TrainConfig.from_dict(saved["config"]), config), checkpoint
+
+
 def _resumed_config(saved: TrainConfig, given: TrainConfig) -> TrainConfig:
     changed = [
         f"--{f.name.replace('_', '-')}"
@@ -62,6 +178,17 @@ def _resumed_config(saved: TrainConfig, given: TrainConfig) -> TrainConfig:
     return TrainConfig.from_dict({**saved.to_dict(), **{n: getattr(given, n) for n in RESUMABLE_FIELDS}})
 
 
+def _setup(config: TrainConfig) -> tuple[Any, str]:
+    """The accelerator and the mixed precision it runs."""
+    import torch
+    from accelerate import Accelerator
+
+    torch.set_num_threads(config.threads)
+    precision = _precision(config)
+    # cpu=True where there is no accelerator: then several processes (torchrun) train with gloo.
+    return Accelerator(mixed_precision=precision, cpu=not torch.accelerator.is_available()), precision
+
+
 def _precision(config: TrainConfig) -> str:
     if config.mixed_precision != "auto":
         return config.mixed_precision
@@ -70,7 +197,96 @@ def _precision(config: TrainConfig) -> str:
     return "bf16" if torch.cuda.is_available() and torch.cuda.is_bf16_supported() else "no"
 
 
-def _schedule(config: TrainConfig, total: int) -> Any:
+# Data: the tokenizer (the main process trains it, every process loads it) and the encoded splits.
+
+
+def _load_data(data_dir: str | Path, out: Path, config: TrainConfig, accelerator: Any, fresh: bool) -> _Data:
+    """The tokenizer (trained on the train split in a fresh run) and the splits it encodes.
+
+    Raises:
+        CsgptError: no train pair fits the context, or too few make one optimizer step.
+    """
+    train_rows, test_rows = read_split(data_dir, "train"), read_split(data_dir, "test")
+    if accelerator.is_main_process and fresh:
+        out.mkdir(parents=True, exist_ok=True)
+        build_tokenizer(config, train_rows).save_pretrained(out)
+    accelerator.wait_for_everyone()
+    tokenizer = _load_tokenizer(out)
+    examples, too_long, shortest = _encode(tokenizer, train_rows, config)
+    if not examples:
+        raise CsgptError(
+            f"{data_dir}: no train pair fits --context-length {config.context_length} (the shortest has {shortest} "
+            "tokens); raise --context-length"
+        )
+    eval_examples = _encode(tokenizer, _eval_rows(test_rows, config), config)[0]
+    lengths = [len(e) for e in examples]
+    world = accelerator.num_processes
+    per_step = world * config.grad_accum
+    steps_per_epoch = len(epoch_batches(lengths, config.batch_size, config.seed, 0)) // per_step
+    if steps_per_epoch < 1:
+        raise CsgptError(
+            f"{len(examples)} examples make fewer batches than one step needs ({world} processes x "
+            f"--grad-accum {config.grad_accum}); lower --batch-size or --grad-accum"
+        )
+    total = config.max_steps or math.ceil(config.epochs * steps_per_epoch)
+    return _Data(tokenizer, examples, eval_examples, too_long, lengths, per_step, steps_per_epoch, total)
+
+
+def _load_tokenizer(out: Path) -> Any:
+    from transformers import AutoTokenizer
+
+    return AutoTokenizer.from_pretrained(out)
+
+
+def _eval_rows(rows: list[dict[str, Any]], config: TrainConfig) -> list[dict[str, Any]]:
+    """The test rows an evaluation reads: at most ``eval_max_examples``, picked by the seed, in their order."""
+    if config.eval_max_examples and len(rows) > config.eval_max_examples:
+        picked = np.random.default_rng(config.seed).choice(len(rows), config.eval_max_examples, replace=False)
+        return [rows[i] for i in sorted(picked)]
+    return rows
+
+
+def _encode(tokenizer: Any, rows: list[dict[str, Any]], config: TrainConfig) -> tuple[list[Example], int, int]:
+    """The examples that fit the context, how many did not, and the shortest length."""
+    encoded = [e for e in encode_examples(tokenizer, rows, config.with_text, 1 << 30) if e is not None]
+    fit = [e for e in encoded if len(e) <= config.context_length]
+    return fit, len(encoded) - len(fit), min((len(e) for e in encoded), default=0)
+
+
+# The model, the optimizer and its schedule, and the checkpoint's state.
+
+
+def _build(config: TrainConfig, data: _Data, precision: str, accelerator: Any) -> tuple[Any, Any, Any]:
+    """The model (seeded), AdamW and the learning-rate schedule; model and optimizer prepared by accelerate."""
+    import torch
+    from accelerate.utils import set_seed
+
+    set_seed(config.seed)
+    # Full fine-tuning keeps fp32 master weights; LoRA under bf16 freezes the base in bf16.
+    dtype = torch.bfloat16 if config.lora and precision == "bf16" else torch.float32
+    model = build_model(config, data.tokenizer, dtype)
+    optimizer = _optimizer(model, config)
+    scheduler = torch.optim.lr_scheduler.LambdaLR(optimizer, _schedule(config, data.total))
+    model, optimizer = accelerator.prepare(model, optimizer)
+    return model, optimizer, scheduler
+
+
+def _optimizer(model: Any, config: TrainConfig) -> Any:
+    """AdamW over the trainable weights; biases and norms (fewer than two dimensions) without weight decay."""
+    import torch
+
+    trainable = [p for p in model.parameters() if p.requires_grad]
+    groups = [
+        {"params": [p for p in trainable if p.ndim >= 2], "weight_decay": config.weight_decay},
+        {"params": [p for p in trainable if p.ndim < 2], "weight_decay": 0.0},
+    ]
+    betas = (config.adam_beta1, config.adam_beta2)
+    return torch.optim.AdamW(groups, lr=config.lr, betas=betas, eps=config.adam_eps, fused=True)
+
+
+def _schedule(config: TrainConfig, total: int) -> Callable[[int], float]:
+    """The learning rate's factor at a step: linear warm-up, then cosine decay to ``min_lr_ratio``."""
+
     def factor(step: int) -> float:
         if step < config.warmup_steps:
             return (step + 1) / (config.warmup_steps + 1)
@@ -80,15 +296,94 @@ def _schedule(config: TrainConfig, total: int) -> Any:
     return factor
 
 
-def _optimizer(model: Any, config: TrainConfig) -> Any:
+def _restore(
+    checkpoint: Path | None, out: Path, model: Any, optimizer: Any, scheduler: Any, accelerator: Any
+) -> LoopState:
+    """A fresh state, or the checkpoint's: its weights, optimizer, schedule and random state restored, and the
+    log lines of later steps dropped."""
+    if checkpoint is None:
+        return LoopState()
+    state = LoopState.from_dict(load_checkpoint(checkpoint, accelerator.unwrap_model(model), optimizer, scheduler))
+    state.resumed_from = [*state.resumed_from, state.step]
+    if accelerator.is_main_process:
+        truncate_log(out / LOG, state.step)
+    return state
+
+
+# Fit: step k takes batches k*per_step .. (k+1)*per_step of its epoch, process r every world-th of them.
+
+
+def _fit(run: _Run, state: LoopState) -> None:
+    """Train from ``state.step`` to the last step, logging, evaluating and checkpointing on the way."""
+    config, data = run.config, run.data
+    progress = Progress(run.out, state.step, data.total, run.accelerator, config.progress)
+    batches: list[list[int]] = []
+    batches_epoch = -1
+    run.model.train()
+    while state.step < data.total:
+        epoch, offset = divmod(state.step, data.steps_per_epoch)
+        if epoch != batches_epoch:
+            batches, batches_epoch = epoch_batches(data.lengths, config.batch_size, config.seed, epoch), epoch
+        started = time.perf_counter()
+        step_batches = batches[offset * data.per_step : (offset + 1) * data.per_step]
+        loss = _optimizer_step(run, step_batches)
+        seconds = time.perf_counter() - started
+        tokens = sum(data.lengths[i] for ids in step_batches for i in ids)
+        state.step += 1
+        state.tokens_seen += tokens
+        state.target_tokens_seen += sum(
+            len(data.examples[i]) - data.examples[i].prompt_length for b in step_batches for i in b
+        )
+        state.train_seconds += seconds
+        progress.step(loss, tokens, seconds)
+        _after_step(run, state, progress)
+    progress.close()
+
+
+def _optimizer_step(run: _Run, step_batches: list[list[int]]) -> Any:
+    """One optimizer step over this process's share of a step's batches; returns its loss (a device tensor)."""
     import torch
 
-    trainable = [p for p in model.parameters() if p.requires_grad]
-    groups = [
-        {"params": [p for p in trainable if p.ndim >= 2], "weight_decay": config.weight_decay},
-        {"params": [p for p in trainable if p.ndim < 2], "weight_decay": 0.0},
-    ]
-    return torch.optim.AdamW(groups, lr=config.lr, betas=(0.9, 0.95), eps=1e-8, fused=True)
+    accelerator, config, model = run.accelerator, run.config, run.model
+    rank, world = accelerator.process_index, accelerator.num_processes
+    step_loss = torch.zeros((), device=accelerator.device)
+    for micro in range(config.grad_accum):
+        ids = step_batches[micro * world + rank]
+        batch = _batch(run.data.examples, ids, run.data.tokenizer.pad_token_id, accelerator.device)
+        with nullcontext() if micro == config.grad_accum - 1 else accelerator.no_sync(model):
+            loss = _forward(model, batch)
+            accelerator.backward(loss / config.grad_accum)
+        step_loss += loss.detach() / config.grad_accum
+    if config.max_grad_norm > 0:
+        accelerator.clip_grad_norm_(model.parameters(), config.max_grad_norm)
+    run.optimizer.step()
+    run.scheduler.step()
+    run.optimizer.zero_grad(set_to_none=True)
+    return step_loss
+
+
+def _after_step(run: _Run, state: LoopState, progress: Progress) -> None:
+    """The log line, the evaluation and the checkpoint that fall on this step (all of them on the last)."""
+    config, step = run.config, state.step
+    last = step == run.data.total
+    if step % config.log_steps == 0 or last:
+        state.train_loss = progress.line(step, float(run.scheduler.get_last_lr()[0]), state.tokens_seen)
+    if step % config.eval_steps == 0 or last:
+        pad_id = run.data.tokenizer.pad_token_id
+        state.eval_loss = evaluate(run.model, run.data.eval_examples, config.batch_size, pad_id, run.accelerator)
+        if state.eval_loss is not None:
+            progress.write({"step": step, "eval_loss": state.eval_loss})
+    if step % config.save_steps == 0 or last:
+        state.wall_seconds = run.wall_seconds()
+        if run.accelerator.is_main_process:
+            saved = {**state.to_dict(), "config": config.to_dict(), "data": run.identity}
+            model = run.accelerator.unwrap_model(run.model)
+            save_checkpoint(run.out, model, run.optimizer, run.scheduler, saved, config.save_total_limit)
+        run.accelerator.wait_for_everyone()
+
+
+def _batch(examples: Sequence[Example], ids: Sequence[int], pad_id: int, device: Any) -> dict[str, Any]:
+    return {k: v.to(device) for k, v in collate([examples[i] for i in ids], pad_id).items()}
 
 
 def _forward(model: Any, batch: dict[str, Any]) -> Any:
@@ -115,7 +410,7 @@ def evaluate(model: Any, examples: Sequence[Example], batch_size: int, pad_id: i
     inner.eval()
     with torch.no_grad(), accelerator.autocast():
         for ids in batches[accelerator.process_index :: accelerator.num_processes]:
-            batch = {k: v.to(accelerator.device) for k, v in collate([examples[i] for i in ids], pad_id).items()}
+            batch = _batch(examples, ids, pad_id, accelerator.device)
             loss = _forward(inner, batch)
             n = (batch["labels"] != IGNORE_INDEX).sum()
             total += torch.stack([loss.double() * n, n.double()])
@@ -124,255 +419,42 @@ def evaluate(model: Any, examples: Sequence[Example], batch_size: int, pad_id: i
     return float(total[0] / total[1]) if total[1] > 0 else None
 
 
-def _encode(tokenizer: Any, rows: list[dict[str, Any]], config: TrainConfig) -> tuple[list[Example], int, int]:
-    """The examples that fit the context, how many did not, and the shortest length."""
-    encoded = [e for e in encode_examples(tokenizer, rows, config.with_text, 1 << 30) if e is not None]
-    fit = [e for e in encoded if len(e) <= config.context_length]
-    return fit, len(encoded) - len(fit), min((len(e) for e in encoded), default=0)
+# Finish: the model folder.
 
 
-def _write_curve(out: Path) -> None:
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        return
-    records = [json.loads(line) for line in (out / LOG).read_text().splitlines() if line.strip()]
-    train = [(r["step"], r["loss"]) for r in records if "loss" in r]
-    evals = [(r["step"], r["eval_loss"]) for r in records if r.get("eval_loss") is not None]
-    fig, ax = plt.subplots(figsize=(6, 3.5), dpi=100)
-    if train:
-        ax.plot(*zip(*train), label="train")
-    if evals:
-        ax.plot(*zip(*evals), "o-", label="eval (test split)")
-    ax.set(xlabel="step", ylabel="loss per target token", yscale="log")
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "loss.png")
-    plt.close(fig)
-
-
-class _Progress:
-    """The log file, the progress bar and the window of steps since the last log line (main process only)."""
-
-    def __init__(self, out: Path, step: int, total: int, accelerator: Any, bar: bool) -> None:
-        enabled = accelerator.is_main_process
-        self.mean = lambda t: accelerator.reduce(t, reduction="mean")
-        self.log = (out / LOG).open("a") if enabled else None
-        self.bar = None
-        if enabled and bar:
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=total, initial=step, unit="step", desc="train", dynamic_ncols=True)
-        self.loss: Any = 0
-        self.steps, self.tokens, self.seconds = 0, 0, 0.0
-
-    def step(self, loss: Any, tokens: int, seconds: float) -> None:
-        self.loss = self.loss + loss  # a device tensor: no sync until the log line
-        self.steps, self.tokens, self.seconds = self.steps + 1, self.tokens + tokens, self.seconds + seconds
-        if self.bar is not None:
-            self.bar.update()
-
-    def line(self, step: int, lr: float, tokens_seen: int) -> float:
-        """Write the window's line (every process calls it); returns the mean loss of all processes."""
-        record = {
-            "step": step,
-            "loss": float(self.mean(self.loss)) / self.steps,  # syncs the device once per log line
-            "lr": lr,
-            "tokens_per_second": self.tokens / max(self.seconds, 1e-9),
-            "tokens_seen": tokens_seen,
+def _finish(run: _Run, state: LoopState) -> TrainResult:
+    """Write the model folder (main process) and say what the run did."""
+    accelerator, data = run.accelerator, run.data
+    state.wall_seconds = run.wall_seconds()
+    tokens_per_second = state.tokens_seen / max(state.train_seconds, 1e-9)
+    if accelerator.is_main_process:
+        counts = {
+            "train_examples": len(data.examples),
+            "too_long": data.too_long,
+            "eval_examples": len(data.eval_examples),
         }
-        self.write(record)
-        if self.bar is not None:
-            self.bar.set_postfix(loss=f"{record['loss']:.3f}", tok_s=f"{record['tokens_per_second']:.0f}")
-        self.loss, self.steps, self.tokens, self.seconds = 0, 0, 0, 0.0
-        return record["loss"]
-
-    def write(self, record: dict[str, Any]) -> None:
-        if self.log is not None:
-            self.log.write(json.dumps(record) + "\n")
-            self.log.flush()
-
-    def close(self) -> None:
-        for thing in (self.bar, self.log):
-            if thing is not None:
-                thing.close()
-
-
-def _start(out: Path, config: TrainConfig, identity: dict[str, Any], resume: bool) -> tuple[TrainConfig, Path | None]:
-    """The config a run goes on with, and the checkpoint it resumes from (None for a fresh run).
-
-    Raises:
-        CsgptError: nothing to resume, other data or settings than the run's, or a run already there.
-    """
-    checkpoint = latest_checkpoint(out)
-    if not resume:
-        if checkpoint is not None or (out / MODEL_CARD).exists():
-            raise CsgptError(
-                f"{out} already holds a training run; add --resume to continue it, or train into another -o"
-            )
-        return config, None
-    if checkpoint is None:
-        raise CsgptError(f"{out}: no checkpoint to resume; start the run without --resume")
-    saved = json.loads((checkpoint / "state.json").read_text())
-    if saved["data"]["shards"] != identity["shards"]:
-        raise CsgptError(f"{identity['path']}: not the data the run in {out} started on (its shards differ)")
-    return _resumed_config(TrainConfig.from_dict(saved["config"]), config), checkpoint
-
-
-def train(data_dir: str | Path, output_dir: str | Path, config: TrainConfig, resume: bool = False) -> TrainResult:
-    """Train a model on a dataset folder and write a self-contained model folder.
-
-    Args:
-        data_dir: a folder of ``train-*.parquet`` (and ``test-*.parquet``) shards from ``csgpt dataset``.
-        output_dir: the model folder: weights, ``config.json``, tokenizer, ``csgpt.json``,
-            ``train_log.jsonl``, ``loss.png`` and ``checkpoints/``.
-        config: the settings (see :mod:`csgpt.train.presets`).
-        resume: continue from the newest checkpoint in ``output_dir``.
-
-    Raises:
-        CsgptError: bad settings, a missing or empty dataset, an output folder that already
-            holds a run (without ``resume``) or none to resume, or a base model that cannot be loaded.
-    """
-    config.check()
-    out = Path(output_dir)
-    identity = data_identity(data_dir)
-    config, checkpoint = _start(out, config, identity, resume)
-
-    import torch
-    from accelerate import Accelerator
-    from accelerate.utils import set_seed
-
-    torch.set_num_threads(config.threads)
-    precision = _precision(config)
-    # cpu=True where there is no accelerator: then several processes (torchrun) train with gloo.
-    accelerator = Accelerator(mixed_precision=precision, cpu=not torch.accelerator.is_available())
-    main, rank, world = accelerator.is_main_process, accelerator.process_index, accelerator.num_processes
-    wall_start = time.perf_counter()
-
-    # Data and tokenizer: the main process trains the tokenizer, every process loads it.
-    train_rows, test_rows = read_split(data_dir, "train"), read_split(data_dir, "test")
-    if main and checkpoint is None:
-        out.mkdir(parents=True, exist_ok=True)
-        build_tokenizer(config, train_rows).save_pretrained(out)
-    accelerator.wait_for_everyone()
-    tokenizer = _load_tokenizer(out)
-    examples, too_long, shortest = _encode(tokenizer, train_rows, config)
-    if not examples:
-        raise CsgptError(
-            f"{data_dir}: no train pair fits --context-length {config.context_length} (the shortest has {shortest} "
-            "tokens); raise --context-length"
-        )
-    if config.eval_max_examples and len(test_rows) > config.eval_max_examples:
-        picked = np.random.default_rng(config.seed).choice(len(test_rows), config.eval_max_examples, replace=False)
-        test_rows = [test_rows[i] for i in sorted(picked)]
-    eval_examples = _encode(tokenizer, test_rows, config)[0]
-    lengths = [len(e) for e in examples]
-    per_step = world * config.grad_accum  # batches per optimizer step, all processes together
-    steps_per_epoch = len(epoch_batches(lengths, config.batch_size, config.seed, 0)) // per_step
-    if steps_per_epoch < 1:
-        raise CsgptError(
-            f"{len(examples)} examples make fewer batches than one step needs ({world} processes x "
-            f"--grad-accum {config.grad_accum}); lower --batch-size or --grad-accum"
-        )
-    total = config.max_steps or math.ceil(config.epochs * steps_per_epoch)
-
-    # Model, optimizer, schedule, and the checkpoint's state.
-    set_seed(config.seed)
-    # Full fine-tuning keeps fp32 master weights; LoRA under bf16 freezes the base in bf16.
-    model = build_model(config, tokenizer, torch.bfloat16 if config.lora and precision == "bf16" else torch.float32)
-    optimizer = _optimizer(model, config)
-    scheduler = torch.optim.lr_scheduler.LambdaLR(optimizer, _schedule(config, total))
-    model, optimizer = accelerator.prepare(model, optimizer)
-    state: dict[str, Any] = {"step": 0, "tokens_seen": 0, "target_tokens_seen": 0, "train_seconds": 0.0}
-    state |= {"wall_seconds": 0.0, "resumed_from": [], "eval_loss": None, "train_loss": None}
-    if checkpoint is not None:
-        state = load_checkpoint(checkpoint, accelerator.unwrap_model(model), optimizer, scheduler)
-        state["resumed_from"] = [*state.get("resumed_from", []), state["step"]]
-        if main:
-            _truncate_log(out / LOG, state["step"])
-    wall_before = state["wall_seconds"]
-
-    # Fit: step k takes batches k*per_step .. (k+1)*per_step of its epoch, process r every world-th of them.
-    pad_id = tokenizer.pad_token_id
-    step = state["step"]
-    progress = _Progress(out, step, total, accelerator, config.progress)
-    batches: list[list[int]] = []
-    batches_epoch = -1
-    model.train()
-    while step < total:
-        epoch, offset = divmod(step, steps_per_epoch)
-        if epoch != batches_epoch:
-            batches, batches_epoch = epoch_batches(lengths, config.batch_size, config.seed, epoch), epoch
-        started = time.perf_counter()
-        step_batches = batches[offset * per_step : (offset + 1) * per_step]
-        step_loss = torch.zeros((), device=accelerator.device)
-        for micro in range(config.grad_accum):
-            ids = step_batches[micro * world + rank]
-            batch = {k: v.to(accelerator.device) for k, v in collate([examples[i] for i in ids], pad_id).items()}
-            with nullcontext() if micro == config.grad_accum - 1 else accelerator.no_sync(model):
-                loss = _forward(model, batch)
-                accelerator.backward(loss / config.grad_accum)
-            step_loss += loss.detach() / config.grad_accum
-        if config.max_grad_norm > 0:
-            accelerator.clip_grad_norm_(model.parameters(), config.max_grad_norm)
-        optimizer.step()
-        scheduler.step()
-        optimizer.zero_grad(set_to_none=True)
-        step += 1
-        seconds = time.perf_counter() - started
-        tokens = sum(lengths[i] for ids in step_batches for i in ids)
-        state["tokens_seen"] += tokens
-        state["target_tokens_seen"] += sum(
-            len(examples[i]) - examples[i].prompt_length for b in step_batches for i in b
-        )
-        state["train_seconds"] += seconds
-        progress.step(step_loss, tokens, seconds)
-        last = step == total
-        if step % config.log_steps == 0 or last:
-            state["train_loss"] = progress.line(step, float(scheduler.get_last_lr()[0]), state["tokens_seen"])
-        if step % config.eval_steps == 0 or last:
-            state["eval_loss"] = evaluate(model, eval_examples, config.batch_size, pad_id, accelerator)
-            if state["eval_loss"] is not None:
-                progress.write({"step": step, "eval_loss": state["eval_loss"]})
-        if step % config.save_steps == 0 or last:
-            state["step"] = step
-            state["wall_seconds"] = wall_before + time.perf_counter() - wall_start
-            if main:
-                saved = {**state, "config": config.to_dict(), "data": identity}
-                save_checkpoint(
-                    out, accelerator.unwrap_model(model), optimizer, scheduler, saved, config.save_total_limit
-                )
-            accelerator.wait_for_everyone()
-    progress.close()
-
-    # Save the model folder.
-    state["step"] = step
-    state["wall_seconds"] = wall_before + time.perf_counter() - wall_start
-    state["tokens_per_second"] = state["tokens_seen"] / max(state["train_seconds"], 1e-9)
-    if main:
-        data = {**identity, "train_examples": len(examples), "too_long": too_long, "eval_examples": len(eval_examples)}
-        run = {"steps": step, "epochs": step / steps_per_epoch, **{k: v for k, v in state.items() if k != "step"}}
-        run |= {"processes": world, "device": str(accelerator.device), "precision": precision}
-        _save_model(out, accelerator.unwrap_model(model, keep_fp32_wrapper=False), tokenizer, config, data, run)
+        progress = {k: v for k, v in state.to_dict().items() if k != "step"}
+        training = {"steps": state.step, "epochs": state.step / data.steps_per_epoch, **progress}
+        training |= {"tokens_per_second": tokens_per_second, "processes": accelerator.num_processes}
+        training |= {"device": str(accelerator.device), "precision": run.precision}
+        model = accelerator.unwrap_model(run.model, keep_fp32_wrapper=False)
+        _save_model(run.out, model, data.tokenizer, run.config, {**run.identity, **counts}, training)
     accelerator.wait_for_everyone()
     return TrainResult(
-        output_dir=out,
-        steps=step,
-        tokens_seen=state["tokens_seen"],
-        train_seconds=state["train_seconds"],
-        tokens_per_second=state["tokens_per_second"],
-        train_loss=state["train_loss"],
-        eval_loss=state["eval_loss"],
-        examples=len(examples),
-        too_long=too_long,
+        output_dir=run.out,
+        steps=state.step,
+        tokens_seen=state.tokens_seen,
+        train_seconds=state.train_seconds,
+        tokens_per_second=tokens_per_second,
+        train_loss=state.train_loss,
+        eval_loss=state.eval_loss,
+        examples=len(data.examples),
+        too_long=data.too_long,
     )
 
 
 def _save_model(
-    out: Path, model: Any, tokenizer: Any, config: TrainConfig, data: dict[str, Any], run: dict[str, Any]
+    out: Path, model: Any, tokenizer: Any, config: TrainConfig, data: dict[str, Any], training: dict[str, Any]
 ) -> None:
     """Weights (LoRA merged in; the adapter also under ``adapter/``), config, tokenizer, curve, then ``csgpt.json``."""
     trainable = count_parameters(model, trainable=True)
@@ -382,7 +464,7 @@ def _save_model(
     model.config.use_cache = True
     model.save_pretrained(out)
     tokenizer.save_pretrained(out)
-    _write_curve(out)
+    write_curve(out)
     prompt = {
         "format": PROMPT_FORMAT,
         "fingerprint": format_fingerprint(),
@@ -392,18 +474,5 @@ def _save_model(
         "eos_token": tokenizer.eos_token,
         "context_length": config.context_length,
     }
-    training = {**run, "parameters": count_parameters(model), "trainable_parameters": trainable}
+    training = {**training, "parameters": count_parameters(model), "trainable_parameters": trainable}
     write_model_card(out, {"prompt": prompt, "config": config.to_dict(), "data": data, "training": training})
-
-
-def _truncate_log(path: Path, step: int) -> None:
-    """Drop the log lines of steps after ``step`` (a resumed run logs them again)."""
-    if path.exists():
-        lines = [line for line in path.read_text().splitlines() if line.strip() and json.loads(line)["step"] <= step]
-        path.write_text("".join(line + "\n" for line in lines))
-
-
-def _load_tokenizer(out: Path) -> Any:
-    from transformers import AutoTokenizer
-
-    return AutoTokenizer.from_pretrained(out)

@@ -71,6 +71,9 @@ class TrainConfig:
     min_lr_ratio: float = _f(0.1, "final learning rate as a share of the peak (cosine decay)")
     warmup_steps: int = _f(100, "steps of linear warm-up")
     weight_decay: float = _f(0.1, "AdamW weight decay")
+    adam_beta1: float = _f(0.9, "AdamW's first beta (decay of the gradient's running mean)")
+    adam_beta2: float = _f(0.95, "AdamW's second beta (decay of the squared gradient's running mean)")
+    adam_eps: float = _f(1e-8, "AdamW's epsilon (added to the root of the squared mean)")
     max_grad_norm: float = _f(1.0, "gradient clipping norm")
     epochs: float = _f(1.0, "passes over the train split, when max_steps is 0")
     max_steps: int = _f(6000, "optimizer steps (0: as many as epochs make)")
@@ -108,6 +111,10 @@ class TrainConfig:
             problems.append("give a positive --max-steps, or --max-steps 0 and a positive --epochs")
         if self.lr <= 0:
             problems.append("--lr must be positive")
+        if not (0 <= self.adam_beta1 < 1 and 0 <= self.adam_beta2 < 1):
+            problems.append("--adam-beta1 and --adam-beta2 must be within 0..1 (1 excluded)")
+        if self.adam_eps <= 0:
+            problems.append("--adam-eps must be positive")
         if not 0 <= self.min_lr_ratio <= 1:
             problems.append("--min-lr-ratio must be within 0..1")
         if self.mixed_precision not in MIXED_PRECISION:
