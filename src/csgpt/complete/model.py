@@ -85,7 +85,7 @@ def _load(folder: Path) -> LoadedModel:
         raise CsgptError(f"{folder}: cannot load the model ({e}); is it a complete `csgpt train` output?") from None
     if tokenizer.eos_token_id is None:
         raise CsgptError(f"{folder}: the tokenizer has no eos token, which ends every completion")
-    model.eval()  # type: ignore[no-untyped-call]
+    model.eval()
     info = xgrammar.TokenizerInfo.from_huggingface(tokenizer, vocab_size=model.config.vocab_size)
     compiler = xgrammar.GrammarCompiler(info, cache_enabled=False)
     return LoadedModel(folder, model, tokenizer, card, compiler)

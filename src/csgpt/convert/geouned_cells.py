@@ -12,7 +12,7 @@ the converter compares the cells' volume with the CAD solid's.
 from __future__ import annotations
 
 import math
-from dataclasses import fields, replace
+from dataclasses import fields
 
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import AxisCylinder, Plane, Surface, XPlane, YPlane, ZPlane, other_axes
@@ -43,7 +43,7 @@ def to_millimetres(surface: Surface) -> Surface:
         f.name: _snap(getattr(surface, f.name) * CM) if f.name in _LENGTHS else getattr(surface, f.name)
         for f in fields(surface)
     }
-    return replace(surface, **changes)
+    return type(surface)(**changes)
 
 
 def _as_axis_plane(h: Halfspace) -> Halfspace:
@@ -80,8 +80,8 @@ def _quadrant_planes(h: Halfspace, cell: Cell) -> tuple[Halfspace, Halfspace] | 
                     if not (_stops_at(cell, u, cu + su * q.r, su) and _stops_at(cell, v, cv + sv * q.r, sv)):
                         return None  # the cell reaches past the quarter's square
                     return (
-                        Halfspace(_PLANES[u](cu), 1 if su > 0 else -1),  # type: ignore[arg-type]
-                        Halfspace(_PLANES[v](cv), 1 if sv > 0 else -1),  # type: ignore[arg-type]
+                        Halfspace(_PLANES[u](cu), 1 if su > 0 else -1),
+                        Halfspace(_PLANES[v](cv), 1 if sv > 0 else -1),
                     )
     return None
 

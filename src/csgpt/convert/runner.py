@@ -17,11 +17,11 @@ import json
 import multiprocessing as mp
 import time
 import warnings
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from multiprocessing.connection import Connection, wait
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from csgpt.convert.convert import ConversionRecord, ConvertOptions, Reason, convert_one, part_id
 
@@ -174,13 +174,15 @@ class _Pool:
                     source = queue.pop()
                     conn.send(str(source))
                     busy[i] = (source, time.monotonic())
-            conns = {self.slots[i][1]: i for i in busy}  # type: ignore[index]
+            conns = {slot[1]: i for i in busy if (slot := self.slots[i]) is not None}  # every busy slot has one
             deadline = min(start for _, start in busy.values()) + self.options.time_limit
-            for conn in wait(list(conns), timeout=max(0.0, deadline - time.monotonic())):
-                i = conns[conn]  # type: ignore[index]
+            # wait() returns some of the objects it is given: here connections.
+            ready = cast("list[Connection]", wait(list(conns), timeout=max(0.0, deadline - time.monotonic())))
+            for conn in ready:
+                i = conns[conn]
                 source, start = busy.pop(i)
                 try:
-                    yield conn.recv()  # type: ignore[union-attr]
+                    yield conn.recv()
                 except (EOFError, OSError):
                     yield self._failed(i, source, "crash", "the worker process died", start)
             now = time.monotonic()
@@ -213,7 +215,9 @@ def _ray_run(sources: list[Path], output_dir: Path, options: ConvertOptions) -> 
 
     if not ray.is_initialized():
         ray.init(include_dashboard=False, log_to_driver=False)
-    task = ray.remote(max_retries=0)(convert_one)
+    # The signature spelled out: ray's overloads take convert_one (options has a default) for a two-argument one.
+    one: Callable[[str, str, ConvertOptions], ConversionRecord] = convert_one
+    task = ray.remote(max_retries=0)(one)
     pending = {task.remote(str(s), str(output_dir), options): (s, time.monotonic()) for s in sources}
     while pending:
         done, _ = ray.wait(list(pending), num_returns=1, timeout=1.0)
@@ -260,7 +264,8 @@ def convert_all(
         from tqdm import tqdm
 
         bar = tqdm(total=len(sources), unit="part", desc="convert", smoothing=0.1)
-    converted, rejected, geouned = 0, {}, 0.0
+    converted, geouned = 0, 0.0
+    rejected: dict[str, int] = {}
     try:
         with (out / MANIFEST).open("a", encoding="utf-8") as manifest:
             for record in runner:

@@ -45,7 +45,8 @@ class StepSolid:
 
 
 def _axis_aligned(direction: Any) -> bool:
-    return max(abs(direction.X()), abs(direction.Y()), abs(direction.Z())) >= 1.0 - ALIGNED
+    largest: float = max(abs(direction.X()), abs(direction.Y()), abs(direction.Z()))
+    return largest >= 1.0 - ALIGNED
 
 
 def read_step(path: str | Path) -> StepSolid:

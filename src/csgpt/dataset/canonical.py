@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import hashlib
 from collections.abc import Sequence
-from dataclasses import replace
 
 from csgpt.csg.aligned import bounding_box
 from csgpt.csg.cells import Cell, Halfspace
@@ -31,7 +30,7 @@ def at_origin(cells: Sequence[Cell]) -> tuple[Cell, ...]:
 
 def _snapped(h: Halfspace) -> Halfspace:
     values = {k: round(v, DECIMALS) + 0.0 for k, v in parameters(h.surface).items()}
-    return Halfspace(replace(h.surface, **values), h.sense)
+    return Halfspace(type(h.surface)(**values), h.sense)
 
 
 def _text(cells: Sequence[Cell]) -> str:

@@ -8,7 +8,7 @@ cap; larger parts draw by growing the ordering from a random frontier cell.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from functools import cache
 from typing import Literal, get_args
 
@@ -101,13 +101,13 @@ def _enumerate(n: int, masks: Sequence[int]) -> list[Ordering]:
     return out
 
 
-def _uniform(n: int, masks: Sequence[int], completions: object, rng: np.random.Generator) -> Ordering:
+def _uniform(n: int, masks: Sequence[int], completions: Callable[[int], int], rng: np.random.Generator) -> Ordering:
     count = completions  # each step draws the next cell in proportion to the orderings it leads to
     order: list[int] = []
     placed = 0
     while len(order) < n:
         options = list(range(n)) if not order else _frontier(placed, masks, n)
-        weights = np.array([count(placed | 1 << c) for c in options], dtype=float)  # type: ignore[operator]
+        weights = np.array([count(placed | 1 << c) for c in options], dtype=float)
         c = options[int(rng.choice(len(options), p=weights / weights.sum()))]
         order.append(c)
         placed |= 1 << c

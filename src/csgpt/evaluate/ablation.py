@@ -16,7 +16,10 @@ import argparse
 import json
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
+
+if TYPE_CHECKING:
+    from csgpt.dataset.orderings import Variant
 
 __all__ = ["run_ablation"]
 
@@ -60,7 +63,11 @@ def run_ablation(
         data = out / f"data-{variant}"
         if not (data / "dataset.json").exists():
             build_dataset(
-                parts_dir, data, DatasetOptions(variant=variant, test_percent=test_percent), progress=progress
+                parts_dir,
+                data,
+                # A name from the caller: DatasetOptions refuses one that is not a variant.
+                DatasetOptions(variant=cast("Variant", variant), test_percent=test_percent),
+                progress=progress,
             )
     summaries = {}
     for variant in variants:

@@ -110,7 +110,7 @@ def select_rows(data_dir: Path, options: EvaluateOptions) -> list[tuple[int, dic
         raise CsgptError(f"{data_dir}: no {options.split} pairs; is it a `csgpt dataset` folder?")
     if options.sources is not None:
         wanted = set(options.sources)
-        known = {r.get(k) for r in rows for k in ("source", "source_kind")} - {None}
+        known: set[str] = {r[k] for r in rows for k in ("source", "source_kind") if r.get(k) is not None}
         if not wanted & known:
             raise CsgptError(
                 f"{data_dir}: no {options.split} pairs of {', '.join(sorted(wanted))}; "
@@ -273,7 +273,7 @@ def evaluate(
     for name, default in (("text_phrasing", "describer"), ("sources", None)):
         if settings[name] == default:  # as before the option: folders of earlier runs still resume
             del settings[name]
-    run = {
+    run: dict[str, Any] = {
         "data": str(data.resolve()),
         "dataset_json_sha256": _file_hash(data / "dataset.json"),
         "options": settings,

@@ -61,12 +61,20 @@ def build_model(config: TrainConfig, tokenizer: Any, dtype: Any = "auto") -> Any
     if config.base_model is None:
         from transformers import LlamaConfig, LlamaForCausalLM
 
+        hidden, intermediate, layers, heads = (
+            config.hidden_size,
+            config.intermediate_size,
+            config.num_layers,
+            config.num_heads,
+        )
+        # TrainConfig.check() refuses a model built from scratch without them.
+        assert hidden is not None and intermediate is not None and layers is not None and heads is not None
         llama = LlamaConfig(
             vocab_size=len(tokenizer),
-            hidden_size=config.hidden_size,
-            intermediate_size=config.intermediate_size,
-            num_hidden_layers=config.num_layers,
-            num_attention_heads=config.num_heads,
+            hidden_size=hidden,
+            intermediate_size=intermediate,
+            num_hidden_layers=layers,
+            num_attention_heads=heads,
             num_key_value_heads=config.num_kv_heads,
             max_position_embeddings=config.context_length,
             tie_word_embeddings=True,
