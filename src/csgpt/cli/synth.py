@@ -1,4 +1,4 @@
-"""``csgpt synth -n N -o steps/ --seed S``: a corpus of synthetic mechanical parts as STEP files."""
+"""``csgpt synth -n N -o steps/ --seed S [--edits]``: synthetic mechanical parts (or edit triples) as STEP files."""
 
 from __future__ import annotations
 
@@ -21,6 +21,12 @@ def add_parser(sub: Any) -> None:
     p.add_argument("-o", "--output", required=True, help="folder for the STEP files and synth_manifest.jsonl")
     p.add_argument("--seed", type=int, default=0, help="seed of every random choice")
     p.add_argument("--workers", type=int, default=2, help="worker processes")
+    p.add_argument(
+        "--edits",
+        action="store_true",
+        help="write N edit triples instead: a part, an instruction (several phrasings) and the part after the "
+        "edit, as edit-I-before.step and edit-I-after.step with edits.jsonl",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
 
@@ -37,11 +43,26 @@ def run(args: argparse.Namespace) -> int:
         problems.append("--seed must be at least 0")
     if problems:
         raise SystemExit("csgpt synth: " + "; ".join(problems))
+    if args.edits:
+        return _run_edits(args)
     summary = synthesize(args.count, args.output, args.seed, args.workers, not args.no_progress)
     failed = ", ".join(f"{reason} ({k})" for reason, k in sorted(summary.failed.items())) or "none"
     families = ", ".join(f"{name} {k}" for name, k in summary.families.items())
     print(
         f"wrote {summary.written} parts ({families}), kept {summary.kept} from an earlier run, failed: {failed}; "
         f"{summary.refused} impossible draws refused; {summary.seconds:.1f} s; manifest: {args.output}/{MANIFEST}"
+    )
+    return 1 if summary.failed else 0
+
+
+def _run_edits(args: argparse.Namespace) -> int:
+    from csgpt.synth.edit_corpus import EDITS_MANIFEST, synthesize_edits
+
+    summary = synthesize_edits(args.count, args.output, args.seed, args.workers, not args.no_progress)
+    failed = ", ".join(f"{reason} ({k})" for reason, k in sorted(summary.failed.items())) or "none"
+    kinds = ", ".join(f"{name} {k}" for name, k in summary.kinds.items())
+    print(
+        f"wrote {summary.written} edit triples ({kinds}), kept {summary.kept} from an earlier run, failed: {failed}; "
+        f"{summary.seconds:.1f} s; manifest: {args.output}/{EDITS_MANIFEST}"
     )
     return 1 if summary.failed else 0
