@@ -87,6 +87,13 @@ def add_parser(sub: Any) -> None:
         help="the licence of source NAME (needed for a name that is not a known source)",
     )
     p.add_argument("-o", "--output", required=True, help="folder for the Parquet shards and dataset.json")
+    p.add_argument(
+        "--edits",
+        metavar="EDITS_JSONL",
+        help="write edit rows instead (part before, instruction, part after, cells kept) of the triples in this "
+        "manifest of `csgpt synth --edits`, from their parts converted into the one DIR; edits.json says what "
+        "was left out and why (uses --test-percent only)",
+    )
     p.add_argument("--workers", type=int, default=2, help="processes for the per-part work")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_dataset_options(p)
@@ -103,9 +110,28 @@ def add_parser(sub: Any) -> None:
 def run_dataset(args: argparse.Namespace) -> int:
     from csgpt.dataset.build import build_dataset
 
+    if args.edits:
+        return _run_edits(args)
     sources = parse_sources(args.parts, args.weight, args.licence)
     summary = build_dataset(sources, args.output, _dataset_options(args, args.workers), not args.no_progress)
     _print(summary, args.output)
+    return 0
+
+
+def _run_edits(args: argparse.Namespace) -> int:
+    from csgpt.dataset.edits import write_edit_dataset
+
+    if len(args.parts) != 1 or "=" in args.parts[0]:
+        raise SystemExit("csgpt dataset --edits: give one plain DIR, the folder the triples were converted into")
+    summary = write_edit_dataset(args.parts[0], args.edits, args.output, args.test_percent)
+    rows = ", ".join(f"{k} {v}" for k, v in summary.rows.items())
+    failed = ", ".join(f"{k} {v}" for k, v in summary.failed.items()) or "none"
+    cells = sum(k["before_cells"] for k in summary.kept.values())
+    kept = sum(k["kept"] for k in summary.kept.values())
+    print(
+        f"edit rows: {rows}; left out: {failed} (edits.json says why); before cells kept unchanged: {kept} of "
+        f"{cells}; written to {args.output}"
+    )
     return 0
 
 

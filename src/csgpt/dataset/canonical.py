@@ -16,7 +16,7 @@ from csgpt.csg.surfaces import parameters
 from csgpt.csg.transform import AXIS_SYMMETRIES, map_cells
 from csgpt.script.writer import DECIMALS
 
-__all__ = ["at_origin", "signature"]
+__all__ = ["at_origin", "shifted", "signature"]
 
 SIGNATURE_DECIMALS = 6
 
@@ -24,7 +24,12 @@ SIGNATURE_DECIMALS = 6
 def at_origin(cells: Sequence[Cell]) -> tuple[Cell, ...]:
     """The part moved so that its bounding box starts at the origin (numbers snapped to 6 decimals)."""
     lo, _ = bounding_box(cells)
-    moved = map_cells(cells, shift=[-x for x in lo])
+    return shifted(cells, [-x for x in lo])
+
+
+def shifted(cells: Sequence[Cell], shift: Sequence[float]) -> tuple[Cell, ...]:
+    """The part moved by ``shift`` (numbers snapped to 6 decimals, as :func:`at_origin` snaps them)."""
+    moved = map_cells(cells, shift=list(shift))
     return tuple(Cell(tuple(_snapped(h) for h in c.halfspaces)) for c in moved)
 
 
