@@ -3,6 +3,7 @@ import re
 import numpy as np
 import pytest
 
+from csgpt.errors import CsgptError
 from csgpt.synth.edits import EDIT_KINDS, apply_change, draw_edit, get_value, make_edit
 from csgpt.synth.families import FAMILIES
 from csgpt.synth.families.base import Draw
@@ -120,3 +121,24 @@ def test_parameter_paths():
     assert get_value(p, "bosses[*].h") == 5
     with pytest.raises(ValueError, match="no parameter path"):
         apply_change(p, "bosses[x]", 1)
+
+
+def test_triples_are_written_the_same_and_a_stopped_run_resumes(tmp_path):
+    pytest.importorskip("OCP")
+    from csgpt.synth.edit_corpus import EDITS_MANIFEST, read_edits_manifest, synthesize_edits
+
+    first = synthesize_edits(2, tmp_path / "a", seed=5, workers=1, progress=False)
+    assert (first.written, first.kept, first.failed) == (2, 0, {})
+    (tmp_path / "a" / "edit-000001-after.step").unlink()  # a triple with a file gone is made again, whole
+    resumed = synthesize_edits(4, tmp_path / "a", seed=5, workers=1, progress=False)
+    assert (resumed.written, resumed.kept) == (3, 1)
+    whole = synthesize_edits(4, tmp_path / "b", seed=5, workers=1, progress=False)
+    assert whole.written == 4
+    for name in sorted(p.name for p in (tmp_path / "b").iterdir()):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes(), name
+    records = read_edits_manifest(tmp_path / "a")
+    assert [r["index"] for r in records] == [0, 1, 2, 3]
+    assert all(r["instructions"] and r["status"] == "written" for r in records)
+    with pytest.raises(CsgptError, match="seed 5, not 6"):
+        synthesize_edits(1, tmp_path / "a", seed=6, workers=1, progress=False)
+    assert (tmp_path / "a" / EDITS_MANIFEST).is_file()
