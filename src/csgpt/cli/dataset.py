@@ -94,6 +94,12 @@ def add_parser(sub: Any) -> None:
         "manifest of `csgpt synth --edits`, from their parts converted into the one DIR; edits.json says what "
         "was left out and why (uses --test-percent only)",
     )
+    p.add_argument(
+        "--removals",
+        action="store_true",
+        help="write edit rows instead of removing one feature's cell from each part of the one DIR (real parts "
+        "too): every cell touching one other cell alone, but the largest, named by the offline describer",
+    )
     p.add_argument("--workers", type=int, default=2, help="processes for the per-part work")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_dataset_options(p)
@@ -110,7 +116,7 @@ def add_parser(sub: Any) -> None:
 def run_dataset(args: argparse.Namespace) -> int:
     from csgpt.dataset.build import build_dataset
 
-    if args.edits:
+    if args.edits or args.removals:
         return _run_edits(args)
     sources = parse_sources(args.parts, args.weight, args.licence)
     summary = build_dataset(sources, args.output, _dataset_options(args, args.workers), not args.no_progress)
@@ -119,11 +125,19 @@ def run_dataset(args: argparse.Namespace) -> int:
 
 
 def _run_edits(args: argparse.Namespace) -> int:
-    from csgpt.dataset.edits import write_edit_dataset
+    from csgpt.dataset.edits import write_edit_dataset, write_edit_rows
 
-    if len(args.parts) != 1 or "=" in args.parts[0]:
-        raise SystemExit("csgpt dataset --edits: give one plain DIR, the folder the triples were converted into")
-    summary = write_edit_dataset(args.parts[0], args.edits, args.output, args.test_percent)
+    if len(args.parts) != 1 or "=" in args.parts[0] or (args.edits and args.removals):
+        raise SystemExit("csgpt dataset --edits/--removals: give one plain DIR, and --edits or --removals, not both")
+    if args.edits:
+        summary = write_edit_dataset(args.parts[0], args.edits, args.output, args.test_percent)
+    else:
+        from csgpt.annotate.describe import describe
+        from csgpt.dataset.removals import removal_rows
+
+        built = removal_rows(args.parts[0], describe, args.test_percent)
+        about = {"parts": args.parts[0], "removals": True, "test_percent": args.test_percent}
+        summary = write_edit_rows(built, args.output, about)
     rows = ", ".join(f"{k} {v}" for k, v in summary.rows.items())
     failed = ", ".join(f"{k} {v}" for k, v in summary.failed.items()) or "none"
     cells = sum(k["before_cells"] for k in summary.kept.values())

@@ -34,7 +34,15 @@ from csgpt.dataset.work import write_atomic
 from csgpt.errors import CsgptError
 from csgpt.script import read_script_file, write_script
 
-__all__ = ["EDIT_COLUMNS", "EditRows", "EditSummary", "build_edit_rows", "kept_cells", "write_edit_dataset"]
+__all__ = [
+    "EDIT_COLUMNS",
+    "EditRows",
+    "EditSummary",
+    "build_edit_rows",
+    "kept_cells",
+    "write_edit_dataset",
+    "write_edit_rows",
+]
 
 EDIT_COLUMNS = (
     "edit_id",
@@ -219,7 +227,7 @@ def _reason_kind(reason: str) -> str:
     """A reason without the file names and details: what the summary counts."""
     if reason.startswith("not made"):
         return "not made"
-    for kind in ("was rejected", "not converted yet", "same cells"):
+    for kind in ("was rejected", "not converted yet", "same cells", "nothing to remove"):
         if kind in reason:
             return kind
     return "unreadable"
@@ -234,10 +242,17 @@ def write_edit_dataset(
     Raises:
         CsgptError: a file is missing (see :func:`build_edit_rows`).
     """
+    built = build_edit_rows(parts_dir, edits_manifest, test_percent)
+    about = {"parts": str(parts_dir), "edits": str(edits_manifest), "test_percent": test_percent}
+    return write_edit_rows(built, output_dir, about)
+
+
+def write_edit_rows(built: EditRows, output_dir: str | Path, about: dict[str, Any]) -> EditSummary:
+    """Write edit rows as ``train-*.parquet`` and ``test-*.parquet`` with ``edits.json`` (``about``, the
+    counts, what was left out and why, cells kept by edit kind) into ``output_dir``."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    built = build_edit_rows(parts_dir, edits_manifest, test_percent)
     out = Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
     for old in out.glob("*.parquet"):
@@ -263,13 +278,6 @@ def write_edit_dataset(
         kinds=dict(sorted(kinds.items())),
         kept=dict(sorted(kept.items())),
     )
-    record = {
-        "parts": str(parts_dir),
-        "edits": str(edits_manifest),
-        "test_percent": test_percent,
-        "summary": asdict(summary),
-        "shards": shards,
-        "failed": built.failed,
-    }
+    record = {**about, "summary": asdict(summary), "shards": shards, "failed": built.failed}
     write_atomic(out / "edits.json", (json.dumps(record, indent=1, sort_keys=True) + "\n").encode())
     return summary
