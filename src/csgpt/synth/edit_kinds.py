@@ -238,7 +238,7 @@ def _slot(p: Params, d: Draw) -> Proposal | None:
     on = (
         f"cut a slot {depth} deep between the rows of holes",
         f"add a slot {depth} deep along the plate",
-        f"mill a {depth} deep slot between the two rows of holes",
+        f"mill a slot between the two rows of holes, {depth} deep",
     )
     off = ("remove the slot", "fill in the slot", "make the plate without the slot")
     return _toggle("slot", on, off)(p, d)
