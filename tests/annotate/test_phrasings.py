@@ -90,3 +90,12 @@ def test_a_held_out_phrasing_is_never_a_training_one():
 def test_unknown_phrasings_are_refused():
     with pytest.raises(CsgptError, match="phrasings must be one of"):
         phrase(NOTES[0], "poetry", 1)
+
+
+def test_several_pieces_that_have_details_are_plural():
+    from csgpt.annotate.describe import Feature, Note
+
+    plates = Feature(count=2, noun="upright plate", details=("a through hole",), placement="", volume=1.0)
+    note = Note("2 upright plates with a through hole each", (plates,), ())
+    texts = {phrase(note, "heldout", seed) for seed in range(60)}
+    assert any("that have" in t for t in texts) and not any("that has" in t for t in texts)

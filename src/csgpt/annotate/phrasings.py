@@ -280,6 +280,8 @@ class _Writer:
                 words += " " + self.pick("having", "", self.table.having).format(n=number, details=joined)
             else:
                 with_ = self.pick("with", "", self.table.withs)
+                if f.count > 1 and with_.endswith(" has"):  # "two slabs that have a hole each"
+                    with_ = with_.removesuffix("has") + "have"
                 words += f" {with_} {joined}" + (f" {self.pick('each', '', self.table.each)}" if f.count > 1 else "")
         if not (with_placement and f.placement):
             return words
