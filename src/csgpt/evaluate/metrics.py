@@ -38,6 +38,7 @@ from csgpt.evaluate.structure import completion_form, same_parameters, same_stru
 from csgpt.evaluate.text_following import text_following_cells
 from csgpt.script.model import Script
 from csgpt.script.reader import read_completion, read_script
+from csgpt.script.reuse import unused_surfaces
 
 __all__ = ["BOOLEAN_METRICS", "check_geometry", "pair_metrics"]
 
@@ -143,8 +144,7 @@ def _measure(context: Script, truth: Script, completion: Script, with_iou: bool)
     record = _unread(context, truth, "")
     record.update(syntax=True, error=None, generated_cells=len(completion.cells))
     notes: list[str] = record["notes"]
-    used = {s for c in completion.cells for s in c.surfaces}
-    record["surfaces_used"] = all(s in used for s in context.reuse)
+    record["surfaces_used"] = not unused_surfaces(completion.cells, context.reuse)
     record["same_cell_count"] = len(completion.cells) == len(truth.cells)
     ours = completion_form(completion.cells, context.names, len(context.cells))
     theirs = completion_form(truth.cells, context.names, len(context.cells))

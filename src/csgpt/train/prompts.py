@@ -23,6 +23,7 @@ from typing import Any
 
 from csgpt.errors import CsgptError
 from csgpt.examples import EXAMPLES
+from csgpt.script.header import REUSE_PREFIX, TEXT_PREFIX
 from csgpt.script.writer import write_pair
 
 __all__ = [
@@ -39,7 +40,6 @@ __all__ = [
 
 PROMPT_FORMAT = 1
 IGNORE_INDEX = -100
-TEXT_PREFIX = "# text:"
 
 
 @dataclass(frozen=True)
@@ -79,7 +79,7 @@ def prompt_text(input_script: str, text: str | None = None) -> str:
     if "\n" in text or "\r" in text:
         raise CsgptError(f"a prompt's text must be one line, got {text!r}")
     if text:
-        at = 1 if kept and kept[0].startswith("# reuse:") else 0
+        at = 1 if kept and kept[0].startswith(REUSE_PREFIX) else 0
         kept.insert(at, f"{TEXT_PREFIX} {text}")
     return "\n".join([*kept, *lines[header:]]) + "\n"
 
