@@ -1,27 +1,45 @@
 #!/bin/bash
-# How the default models under src/csgpt/models/ are made, from nothing but this repository.
-# About 1.5 hours on 2 idle CPU cores: synth (1 min), convert (10-30 min), annotate (6 min),
-# two tiny-preset trainings (8,000 and 6,000 steps, about 23 and 17 minutes), and an evaluation
-# of each on 60 test pairs (about 15 minutes).
+# How the default models under src/csgpt/models/ are made, from this repository and the real parts
+# (`make real-parts`: MFCAD and ABC from ../shared/data, KiCad's models from Debian; 44 minutes the
+# first time, kept in build/real-parts/ after). On 2 idle CPU cores, after real-parts: synth and
+# convert (12 minutes), the two datasets (5 minutes), annotate (about 25 minutes), the two trainings
+# side by side, one thread each (about 75 minutes), the evaluations (about 40 minutes).
 #
 #   bash scripts/train-default-models.sh [WORK_DIR]
 set -euo pipefail
-WORK=${1:-corpus}
+WORK=${1:-build/recipe}
 BIN=${BIN:-.venv/bin}
 MODELS=src/csgpt/models
+REAL="mfcad=build/real-parts/mfcad abc=build/real-parts/abc-large kicad=build/real-parts/kicad"
 
-"$BIN/csgpt" synth -n 2560 -o "$WORK/steps" --seed 0
-"$BIN/csgpt" build "$WORK/steps" -o "$WORK/data" --variant order --seed 0
-# The text model's data: the same pairs, each with the offline describer's text.
-rm -rf "$WORK/data-text" && mkdir -p "$WORK/data-text"
-cp "$WORK"/data/*.parquet "$WORK/data/dataset.json" "$WORK/data-text/"
-"$BIN/csgpt" annotate "$WORK/data-text" --annotator describe
+make real-parts
+"$BIN/csgpt" synth -n 2560 -o "$WORK/synth-steps" --seed 0
+"$BIN/csgpt" convert "$WORK/synth-steps" -o "$WORK/synth-parts" --workers 2
 
-"$BIN/csgpt" train "$WORK/data" -o "$WORK/model-notext" --preset tiny --no-text --max-steps 8000
-"$BIN/csgpt" train "$WORK/data-text" -o "$WORK/model-text" --preset tiny --text --max-steps 6000
+# The no-text model's data: every pair; the synthetic parts and ABC's (few, and the most varied) weighted 3.
+"$BIN/csgpt" dataset synthetic="$WORK/synth-parts" $REAL -o "$WORK/data" --subparts 8 \
+    --weight synthetic=3 --weight abc=3 --workers 2
+# The text model's data: fewer sub-parts of the large real parts, so that the describer's notes
+# (in training phrasings, one per row) take minutes, not hours.
+"$BIN/csgpt" dataset synthetic="$WORK/synth-parts" $REAL -o "$WORK/data-text" --subparts 2 \
+    --weight abc=2 --workers 2
+"$BIN/csgpt" annotate "$WORK/data-text" --annotator describe --phrasings train --workers 2
 
-"$BIN/csgpt" evaluate --model "$WORK/model-notext" --text-model "$WORK/model-text" --data "$WORK/data-text" \
-    --limit 60 -o "$WORK/eval"
+# Side by side, one torch thread each: tiny models gain little from a second thread.
+"$BIN/csgpt" train "$WORK/data" -o "$WORK/model-notext" --preset tiny --no-text --max-steps 11000 --threads 1 &
+"$BIN/csgpt" train "$WORK/data-text" -o "$WORK/model-text" --preset tiny --text --pretokenizer words \
+    --max-steps 6000 --threads 1 &
+wait
 
-"$BIN/python" -m csgpt.evaluate.ship "$WORK/model-notext" "$MODELS/no-text" --evaluation "$WORK/eval"
-"$BIN/python" -m csgpt.evaluate.ship "$WORK/model-text" "$MODELS/text" --evaluation "$WORK/eval"
+# 200 pairs of each test split: the real parts' and the synthetic ones'.
+for kind in real synthetic; do
+    "$BIN/csgpt" evaluate --model "$WORK/model-notext" --data "$WORK/data" --source $kind --limit 200 \
+        -o "$WORK/eval-$kind"
+    "$BIN/csgpt" evaluate --model "$WORK/model-text" --data "$WORK/data-text" --source $kind --limit 200 \
+        -o "$WORK/eval-text-$kind"
+done
+
+"$BIN/python" -m csgpt.evaluate.ship "$WORK/model-notext" "$MODELS/no-text" \
+    --evaluation "$WORK/eval-real" --evaluation "$WORK/eval-synthetic" --tag model
+"$BIN/python" -m csgpt.evaluate.ship "$WORK/model-text" "$MODELS/text" \
+    --evaluation "$WORK/eval-text-real" --evaluation "$WORK/eval-text-synthetic" --tag model

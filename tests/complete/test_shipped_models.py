@@ -57,3 +57,52 @@ def test_the_default_model_completes_the_stud_plate_example():
             break
     assert result.best is not None, result.why_none()
     assert all(result.checks.values()) and len(result.cells) >= 1
+
+
+SIMPLE_INPUTS = ("box.py", "plate_with_hole.py", "cylinder.py")
+
+
+@pytest.mark.parametrize("name", SIMPLE_INPUTS)
+def test_the_default_model_completes_a_simple_input(name):
+    """A box, a plate with a through hole, a cylinder, each with one face to build on (examples/simple).
+
+    Their speed is measured by bench/simple_inputs.py, not here.
+    """
+    from pathlib import Path
+
+    from csgpt.complete import complete
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "simple" / name
+    for seed in range(3):  # a sampled model may miss on one seed
+        result = complete(example, seed=seed)
+        if result.best is not None:
+            break
+    assert result.best is not None, result.why_none()
+    assert all(result.checks.values()) and len(result.cells) >= 1
+
+
+def test_the_default_model_completes_one_cell_of_a_real_part(tmp_path):
+    """One cell of a real MFCAD part, with the faces its neighbour stands on to build on."""
+    from csgpt.complete import complete
+    from csgpt.convert.convert import ConvertOptions
+    from csgpt.convert.runner import convert_all, read_manifest
+    from csgpt.csg.contact import touching
+    from csgpt.script import read_script_file, write_pair
+    from tests.helpers import needs_freecad, shared_data
+
+    step = shared_data("mfcad-aligned", "10-10-19.step")
+    needs_freecad()
+    convert_all([step], tmp_path / "parts", ConvertOptions(max_cells=100), workers=1, progress=False)
+    (record,) = read_manifest(tmp_path / "parts")
+    assert record["status"] == "converted", record
+    cells = read_script_file(record["output"]).cells
+    neighbour = next(c for c in cells[1:] if touching(cells[0], c))
+    source, _ = write_pair(cells[:1], [neighbour])
+    example = tmp_path / "one_cell.py"
+    example.write_text(source)
+    for seed in range(3):
+        result = complete(example, seed=seed)
+        if result.best is not None:
+            break
+    assert result.best is not None, result.why_none()
+    assert all(result.checks.values()) and len(result.cells) >= 1
