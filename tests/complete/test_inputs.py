@@ -5,6 +5,7 @@ does not exist: loading it would fail with another message.
 """
 
 import re
+from pathlib import Path
 
 import pytest
 
@@ -156,3 +157,24 @@ def test_a_byte_order_mark_is_allowed(tmp_path, no_model):
     assert read_input(path).reuse  # the reuse line after the mark is read
     with pytest.raises(CsgptError, match="does not exist"):
         complete(path, model=no_model)
+
+
+EXAMPLES_DIR = Path(__file__).resolve().parents[2] / "examples"
+
+
+def test_first_cells_keep_their_surfaces_names_and_the_reuse_they_still_have():
+    from csgpt.complete.inputs import first_cells
+
+    script = read_input(EXAMPLES_DIR / "stud_plate_base.py")  # reuse S4 S7; S7 is only in C2 and C3
+    kept = first_cells(script, 1)
+    assert kept.cells == script.cells[:1]
+    assert set(kept.names) == {"S1", "S2", "S3", "S4", "S5", "S6"} and kept.names["S4"] == script.names["S4"]
+    assert kept.reuse == (script.names["S4"],)
+    with pytest.raises(CsgptError, match="the input has 3 cells: keep 1..3 of them, not 4"):
+        first_cells(script, 4)
+
+
+def test_cli_cells_keeps_the_first_cells_and_refuses_a_bad_count(model_dir, tmp_path, capsys):
+    status = main(["complete", str(EXAMPLES_DIR / "stud_plate_base.py"), "--cells", "9", "-o", str(tmp_path / "o"),
+                   "--model", str(model_dir)])  # fmt: skip
+    assert status == 2 and "keep 1..3 of them, not 9" in capsys.readouterr().err

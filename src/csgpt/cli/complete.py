@@ -22,6 +22,11 @@ def add_parser(sub: Any) -> None:
     p.add_argument("input", help="a script (.py, for example examples/boss_plate.py) or a STEP file (converted first)")
     p.add_argument("-o", "--output", required=True, help="folder for the result")
     p.add_argument("--reuse", help="surfaces to build on, comma-separated (default: the script's reuse line)")
+    p.add_argument(
+        "--cells",
+        type=int,
+        help="keep only the input's first N cells (a part too large for the model: those around the faces to build on)",
+    )
     p.add_argument("--text", help="what the completion should be, e.g. 'cylindrical boss on top'")
     p.add_argument("--model", help="a `csgpt train` output folder (default: the shipped model, text or no-text)")
     add_config_flags(p.add_argument_group("decoding"), DecodingConfig, DecodingConfig())
@@ -31,11 +36,13 @@ def add_parser(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from csgpt.complete import complete, write_outputs
+    from csgpt.complete import complete, read_input, write_outputs
+    from csgpt.complete.inputs import first_cells
 
     reuse = None if args.reuse is None else [n.strip() for n in args.reuse.split(",") if n.strip()]
+    source = args.input if args.cells is None else first_cells(read_input(args.input), args.cells)
     result = complete(
-        args.input,
+        source,
         reuse,
         args.text,
         args.model,

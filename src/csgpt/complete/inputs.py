@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from types import MappingProxyType
 
 from csgpt.cad.checks import check_cells
 from csgpt.convert.isolated import convert_isolated
@@ -25,7 +26,15 @@ from csgpt.script.lines import SURFACE_LINE
 from csgpt.script.reuse import named_surfaces, undefined_names, unused_surfaces
 from csgpt.script.writer import write_script
 
-__all__ = ["STEP_SUFFIXES", "check_input", "prompted_input", "read_input", "reuse_surfaces", "source_name"]
+__all__ = [
+    "STEP_SUFFIXES",
+    "check_input",
+    "first_cells",
+    "prompted_input",
+    "read_input",
+    "reuse_surfaces",
+    "source_name",
+]
 
 STEP_SUFFIXES = (".step", ".stp")
 SHOWN_PROBLEMS = 5
@@ -73,6 +82,22 @@ def read_input(source: Script | str | Path) -> Script:
     if path.suffix.lower() in STEP_SUFFIXES:
         return _converted(path)
     return read_script_file(path)
+
+
+def first_cells(script: Script, count: int) -> Script:
+    """The script's first ``count`` cells, its surfaces keeping their names (a part too large to prompt whole).
+
+    The reuse line keeps the surfaces the kept cells still have.
+
+    Raises:
+        CsgptError: ``count`` is not within 1 and the number of cells.
+    """
+    if not 1 <= count <= len(script.cells):
+        raise CsgptError(f"the input has {len(script.cells)} cells: keep 1..{len(script.cells)} of them, not {count}")
+    cells = script.cells[:count]
+    kept = {s for c in cells for s in c.surfaces}
+    names = {n: s for n, s in script.names.items() if s in kept}
+    return Script(cells, tuple(s for s in script.reuse if s in kept), script.text, MappingProxyType(names))
 
 
 def reuse_surfaces(script: Script, names: Sequence[str] | None) -> tuple[Surface, ...]:
