@@ -200,7 +200,10 @@ def test_a_step_that_defines_a_surface_again_under_a_new_name_is_rejected():
     from csgpt.complete import stepwise
 
     context = read_script(PLATE)
-    twin = "S7 = openmc.ZPlane(z0=5.0)\nS8 = openmc.ZPlane(z0=9.0)\nC2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S7 & -S8)\n"
+    twin = (
+        "S7 = openmc.ZPlane(z0=5.0)\nS8 = openmc.ZPlane(z0=9.0)\n"
+        "C2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S7 & -S8)\n"
+    )
     problem, _ = stepwise._step_problem(twin, context)
     assert problem is not None and problem.reason == "it defines S7 as S6 again"
     fine = twin.replace("S7 = openmc.ZPlane(z0=5.0)\n", "").replace("+S7", "+S6").replace("S8", "S7")
