@@ -84,16 +84,16 @@ def read_input(source: Script | str | Path) -> Script:
     return read_script_file(path)
 
 
-def first_cells(script: Script, count: int) -> Script:
+def first_cells(script: Script, count: int, what: str = "the input") -> Script:
     """The script's first ``count`` cells, its surfaces keeping their names (a part too large to prompt whole).
 
-    The reuse line keeps the surfaces the kept cells still have.
+    The reuse line keeps the surfaces the kept cells still have; ``what`` names the part in the error.
 
     Raises:
         CsgptError: ``count`` is not within 1 and the number of cells.
     """
     if not 1 <= count <= len(script.cells):
-        raise CsgptError(f"the input has {len(script.cells)} cells: keep 1..{len(script.cells)} of them, not {count}")
+        raise CsgptError(f"{what} has {len(script.cells)} cells: keep 1..{len(script.cells)} of them, not {count}")
     cells = script.cells[:count]
     kept = {s for c in cells for s in c.surfaces}
     names = {n: s for n, s in script.names.items() if s in kept}

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from csgpt.cad.checks import check_cells
+from csgpt.complete.inputs import first_cells
 from csgpt.convert.convert import ConvertOptions
 from csgpt.convert.isolated import SINGLE_FILE
 from csgpt.csg import tolerances
@@ -154,10 +155,8 @@ def example_part(name: str, cells: int | None = None) -> LoadedPart:
         raise CsgptError(f"no example named {name!r}; the examples are {', '.join(EXAMPLES)}")
     part = build()
     count = len(part) if cells is None else cells
-    if not 1 <= count <= len(part):
-        raise CsgptError(f"example {name} has {len(part)} cells: keep 1..{len(part)} of them, not {count}")
     shown = name if count == len(part) else f"{name} (first {count} of {len(part)} cells)"
-    return _canonical(Script(part.cells[:count]), shown)
+    return _canonical(first_cells(Script(part.cells), count, f"example {name}"), shown)
 
 
 def script_part(text: str, name: str = "script") -> LoadedPart:

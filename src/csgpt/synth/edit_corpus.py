@@ -15,13 +15,8 @@ the conversions back to their triples.
 
 from __future__ import annotations
 
-import json
-import math
-import multiprocessing as mp
 import time
 from collections import Counter
-from collections.abc import Iterator
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -29,6 +24,7 @@ from typing import Any
 from csgpt.errors import CsgptError
 from csgpt.synth.edits import Edit, draw_edit
 from csgpt.synth.families import check
+from csgpt.synth.resumable import read_records, write_indexed
 
 __all__ = [
     "EDITS_MANIFEST",
@@ -105,16 +101,7 @@ def write_triple(edit: Edit, index: int, out_dir: str | Path) -> dict[str, Any]:
 
 def read_edits_manifest(out_dir: str | Path, problems: list[str] | None = None) -> list[dict[str, Any]]:
     """The records of ``edits.jsonl`` (a last line cut short by a kill is dropped; a bad line is said and skipped)."""
-    from csgpt.convert.runner import read_jsonl
-
-    return read_jsonl(Path(out_dir) / EDITS_MANIFEST, problems)
-
-
-def _write_manifest(out: Path, records: list[dict[str, Any]]) -> None:
-    text = "".join(json.dumps(r, sort_keys=True) + "\n" for r in sorted(records, key=lambda r: r["index"]))
-    tmp = out / (EDITS_MANIFEST + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(out / EDITS_MANIFEST)
+    return read_records(out_dir, EDITS_MANIFEST, problems)
 
 
 @dataclass(frozen=True)
@@ -136,23 +123,6 @@ class EditSummary:
     seconds: float = 0.0
 
 
-def _files_there(out: Path, record: dict[str, Any]) -> bool:
-    return all((out / record[k]).is_file() for k in ("before", "after"))
-
-
-def _work(args: tuple[int, int, str]) -> dict[str, Any]:
-    return write_edit(*args)
-
-
-def _records(todo: list[tuple[int, int, str]], workers: int) -> Iterator[dict[str, Any]]:
-    if workers <= 1 or len(todo) <= 1:
-        yield from map(_work, todo)
-        return
-    chunk = max(1, min(16, math.ceil(len(todo) / (workers * 8))))
-    with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
-        yield from pool.map(_work, todo, chunksize=chunk)
-
-
 def synthesize_edits(
     n: int, out_dir: str | Path, seed: int = 0, workers: int = 2, progress: bool = True
 ) -> EditSummary:
@@ -161,47 +131,17 @@ def synthesize_edits(
     Raises:
         CsgptError: ``n`` or ``seed`` is negative, or ``out_dir`` holds triples of another seed.
     """
-    if n < 0 or seed < 0:
-        raise CsgptError(f"the number of triples and the seed must be at least 0, not n={n}, seed={seed}")
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    records = read_edits_manifest(out)
-    for r in records:
-        if r.get("seed") != seed:
-            raise CsgptError(f"{out} holds edit triples of seed {r.get('seed')}, not {seed}: choose another folder")
-    whole = {r["index"]: r for r in records if r["status"] != "written" or _files_there(out, r)}
-    if len(whole) != len(records):  # files deleted since: forget those triples, and make them again
-        _write_manifest(out, list(whole.values()))
-    todo = [(seed, i, str(out)) for i in range(n) if i not in whole]
-    reorder = bool(whole) and bool(todo) and todo[0][1] < max(whole)
     start = time.perf_counter()
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=n, initial=n - len(todo), unit="triple", desc="synth --edits", smoothing=0.1)
-    failed: Counter[str] = Counter()
-    kinds: Counter[str] = Counter()
-    try:
-        with (out / EDITS_MANIFEST).open("a", encoding="utf-8") as manifest:
-            for record in _records(todo, workers):
-                manifest.write(json.dumps(record, sort_keys=True) + "\n")
-                manifest.flush()
-                if record["status"] == "written":
-                    kinds[f"{record['family']}/{record['kind']}"] += 1
-                else:
-                    failed[record["reason"]] += 1
-                if bar is not None:
-                    bar.update()
-    finally:
-        if bar is not None:
-            bar.close()
-    if reorder:
-        _write_manifest(out, read_edits_manifest(out))
+    run = write_indexed(
+        n, out_dir, seed, manifest=EDITS_MANIFEST, make=write_edit, files=lambda r: [r["before"], r["after"]],
+        items="edit triples", unit="triple", desc="synth --edits", workers=workers, progress=progress, most_chunk=16,
+    )  # fmt: skip
+    kinds = Counter(f"{r['family']}/{r['kind']}" for r in run.records if r["status"] == "written")
+    failed = Counter(r["reason"] for r in run.records if r["status"] != "written")
     return EditSummary(
         written=sum(kinds.values()),
         failed=dict(failed),
-        kept=len(whole),
+        kept=run.kept,
         kinds=dict(sorted(kinds.items())),
         seconds=time.perf_counter() - start,
     )

@@ -15,13 +15,8 @@ that is stopped and started again keeps the parts its manifest holds and makes t
 
 from __future__ import annotations
 
-import json
-import math
-import multiprocessing as mp
 import time
 from collections import Counter
-from collections.abc import Iterator
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -30,6 +25,7 @@ import numpy as np
 
 from csgpt.errors import CsgptError
 from csgpt.synth.families import FAMILIES, Box, Cylinder, ImpossiblePart, Params, Recipe, check
+from csgpt.synth.resumable import read_records, write_indexed
 
 __all__ = ["MANIFEST", "SynthSummary", "draw_part", "part_name", "read_manifest", "synthesize", "write_part"]
 
@@ -235,17 +231,7 @@ def write_part(seed: int, index: int, out_dir: str | Path) -> dict[str, Any]:
 
 def read_manifest(out_dir: str | Path) -> list[dict[str, Any]]:
     """The manifest's records; a last line cut short by a kill is dropped (and cut from the file)."""
-    from csgpt.convert.runner import read_jsonl
-
-    return read_jsonl(Path(out_dir) / MANIFEST)
-
-
-def _write_manifest(out: Path, records: list[dict[str, Any]]) -> None:
-    """Replace the manifest with these records in part order, atomically."""
-    text = "".join(json.dumps(r, sort_keys=True) + "\n" for r in sorted(records, key=lambda r: r["index"]))
-    tmp = out / (MANIFEST + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(out / MANIFEST)
+    return read_records(out_dir, MANIFEST)
 
 
 @dataclass(frozen=True)
@@ -269,68 +255,25 @@ class SynthSummary:
     seconds: float = 0.0
 
 
-def _work(args: tuple[int, int, str]) -> dict[str, Any]:
-    return write_part(*args)
-
-
-def _records(todo: list[tuple[int, int, str]], workers: int) -> Iterator[dict[str, Any]]:
-    if workers <= 1 or len(todo) <= 1:
-        yield from map(_work, todo)
-        return
-    chunk = max(1, min(32, math.ceil(len(todo) / (workers * 8))))
-    with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
-        yield from pool.map(_work, todo, chunksize=chunk)
-
-
 def synthesize(n: int, out_dir: str | Path, seed: int = 0, workers: int = 2, progress: bool = True) -> SynthSummary:
     """Write parts ``0 .. n-1`` of ``seed`` into ``out_dir`` with ``synth_manifest.jsonl``; resumes an earlier run.
 
     Raises:
         CsgptError: ``n`` or ``seed`` is negative, or ``out_dir`` holds parts of another seed.
     """
-    if n < 0 or seed < 0:
-        raise CsgptError(f"the number of parts and the seed must be at least 0, not n={n}, seed={seed}")
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    records = read_manifest(out)
-    for r in records:
-        if r["seed"] != seed:
-            raise CsgptError(f"{out} holds parts of seed {r['seed']}, not {seed}: choose another folder")
-    done = {r["index"]: r for r in records if r["status"] != "written" or (out / r["file"]).is_file()}
-    if len(done) != len(records):  # files deleted since: forget them, and make them again
-        _write_manifest(out, list(done.values()))
-    todo = [(seed, i, str(out)) for i in range(n) if i not in done]
-    reorder = bool(done) and bool(todo) and todo[0][1] < max(done)  # gaps filled: sort the manifest after
     start = time.perf_counter()
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=n, initial=n - len(todo), unit="part", desc="synth", smoothing=0.1)
-    failed: Counter[str] = Counter()
-    families: Counter[str] = Counter()
-    refused = 0
-    try:
-        with (out / MANIFEST).open("a", encoding="utf-8") as manifest:
-            for record in _records(todo, workers):
-                manifest.write(json.dumps(record, sort_keys=True) + "\n")
-                manifest.flush()
-                refused += record.get("refused", 0)
-                if record["status"] == "written":
-                    families[record["family"]] += 1
-                else:
-                    failed[record["reason"]] += 1
-                if bar is not None:
-                    bar.update()
-    finally:
-        if bar is not None:
-            bar.close()
-    if reorder:
-        _write_manifest(out, read_manifest(out))
+    run = write_indexed(
+        n, out_dir, seed, manifest=MANIFEST, make=write_part, files=lambda r: [r["file"]],
+        items="parts", unit="part", desc="synth", workers=workers, progress=progress,
+    )  # fmt: skip
+    written = [r for r in run.records if r["status"] == "written"]
+    families = Counter(r["family"] for r in written)
+    failed = Counter(r["reason"] for r in run.records if r["status"] != "written")
+    refused = sum(r.get("refused", 0) for r in run.records)
     return SynthSummary(
         written=sum(families.values()),
         failed=dict(failed),
-        kept=len(done),
+        kept=run.kept,
         families=dict(sorted(families.items())),
         refused=refused,
         seconds=time.perf_counter() - start,
