@@ -21,6 +21,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("convert",),  # STEP files to scripts
     ("dataset", "synth", "annotate", "train"),  # corpora, synthetic parts, descriptions, the model
     ("complete",),  # completion with a trained model
+    ("edit",),  # editing a whole part by an instruction, with the completion's search
     ("evaluate", "serve"),  # measuring completions and shipping models; the web app
     ("cli",),
     ("__main__",),

@@ -8,8 +8,9 @@ import pytest
 from csgpt.cli import main
 from csgpt.convert.convert import ConvertOptions
 from csgpt.csg.aligned import bounding_box
-from csgpt.dataset.edits import EDIT_COLUMNS, build_edit_rows, kept_cells
+from csgpt.dataset.edits import EDIT_COLUMNS, build_edit_rows, cell_key, kept_cells
 from csgpt.script import read_script
+from csgpt.script.edits import read_edit_answer
 from tests.helpers import needs_freecad
 
 BLOCK = """import openmc
@@ -111,6 +112,10 @@ def test_rows_hold_both_parts_and_the_cells_kept(converted):
         pairs = [(int(a[1:]) - 1, int(b[1:]) - 1) for a, b in zip(r["kept"], r["kept_as"])]
         assert kept_cells(before, after) == pairs  # the names still say it once the scripts are read back
         assert r["instruction"] == r["instructions"][0]
+        answer = read_edit_answer(r["output"], read_script(r["input"]))  # what the model learns gives the after part
+        assert sorted(map(cell_key, answer.cells)) == sorted(map(cell_key, after))
+        assert [f"C{i + 1}" for i in answer.removed] == [c for c in (f"C{i + 1}" for i in range(len(before)))
+                                                          if c not in r["kept"]]  # fmt: skip
     for index, kind, path, new, kept in KNOWN:
         r = rows[f"edit-{index:06d}"]
         assert (r["kind"], r["parameter"], json.loads(r["new"]), r["kept"]) == (kind, path, new, kept)
@@ -129,7 +134,12 @@ def test_the_dataset_command_writes_shards_and_what_it_left_out(converted, tmp_p
     assert "left out: not converted yet 1, not made 1, was rejected 1" in capsys.readouterr().out
     record = json.loads((tmp_path / "edits.json").read_text())
     table = [r for s in record["shards"].values() for name in s for r in pq.read_table(tmp_path / name).to_pylist()]
-    assert len(table) == sum(record["summary"]["rows"].values()) == 6
+    assert len({r["edit_id"] for r in table}) == sum(record["summary"]["rows"].values()) == 6
+    train = pq.read_table(tmp_path / "train-edits.parquet").to_pylist()
+    for edit_id in {r["edit_id"] for r in train}:  # a train row per phrasing, each prompted with its own
+        rows = [r for r in train if r["edit_id"] == edit_id]
+        assert [r["instruction"] for r in rows] == rows[0]["instructions"]
+        assert all(r["input"].startswith(f"# edit: {r['instruction']}\n") for r in rows)
     assert len(record["failed"]) == 3
     assert record["summary"]["kept"]["boss_plate/boss_diameter"] == {
         "before_cells": 3, "kept": 2, "triples_keeping_some": 1}  # fmt: skip

@@ -34,5 +34,5 @@ def test_the_command_writes_removals_and_says_what_gave_none(tmp_path, capsys):
     parts = write_parts_dir(tmp_path / "parts", {"bracket": EXAMPLES["bracket"]().cells, "block": block})
     assert main(["dataset", str(parts), "--removals", "-o", str(tmp_path / "data")]) == 0
     assert "left out: nothing to remove 1" in capsys.readouterr().out
-    record = json.loads((tmp_path / "data" / "edits.json").read_text())
+    record = json.loads((tmp_path / "data" / "removals.json").read_text())
     assert sum(record["summary"]["rows"].values()) == 1 and record["failed"][0]["edit_id"] == "block"

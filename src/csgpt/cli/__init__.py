@@ -13,6 +13,7 @@ from csgpt.cli import (
     complete,
     convert,
     dataset,
+    edit,
     evaluate,
     example,
     export,
@@ -25,7 +26,7 @@ from csgpt.errors import CsgptError
 
 __all__ = ["main"]
 
-COMMANDS = (synth, convert, dataset, annotate, train, complete, evaluate, serve, render, export, check, example)
+COMMANDS = (synth, convert, dataset, annotate, train, complete, edit, evaluate, serve, render, export, check, example)
 
 
 def build_parser() -> argparse.ArgumentParser:

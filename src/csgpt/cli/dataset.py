@@ -97,8 +97,9 @@ def add_parser(sub: Any) -> None:
     p.add_argument(
         "--removals",
         action="store_true",
-        help="write edit rows instead of removing one feature's cell from each part of the one DIR (real parts "
-        "too): every cell touching one other cell alone, but the largest, named by the offline describer",
+        help="write edit rows instead of removing one feature's cell from each part of each DIR or NAME=DIR (real "
+        "parts too): every cell touching one other cell alone, but the largest, named by the offline describer; "
+        "into the same -o folder as --edits, its shards and removals.json sit beside those of the triples",
     )
     p.add_argument("--workers", type=int, default=2, help="processes for the per-part work")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -125,26 +126,36 @@ def run_dataset(args: argparse.Namespace) -> int:
 
 
 def _run_edits(args: argparse.Namespace) -> int:
-    from csgpt.dataset.edits import write_edit_dataset, write_edit_rows
+    from csgpt.dataset.edits import EditRows, write_edit_dataset, write_edit_rows
 
-    if len(args.parts) != 1 or "=" in args.parts[0] or (args.edits and args.removals):
-        raise SystemExit("csgpt dataset --edits/--removals: give one plain DIR, and --edits or --removals, not both")
+    if args.edits and args.removals:
+        raise SystemExit("csgpt dataset: give --edits or --removals, not both (both may write into one -o DIR)")
     if args.edits:
+        if len(args.parts) != 1 or "=" in args.parts[0]:
+            raise SystemExit("csgpt dataset --edits: give the one DIR the triples were converted into")
         summary = write_edit_dataset(args.parts[0], args.edits, args.output, args.test_percent)
     else:
         from csgpt.annotate.describe import describe
         from csgpt.dataset.removals import removal_rows
 
-        built = removal_rows(args.parts[0], describe, args.test_percent)
-        about = {"parts": args.parts[0], "removals": True, "test_percent": args.test_percent}
-        summary = write_edit_rows(built, args.output, about)
-    rows = ", ".join(f"{k} {v}" for k, v in summary.rows.items())
-    failed = ", ".join(f"{k} {v}" for k, v in summary.failed.items()) or "none"
+        rows: dict[str, list[dict[str, object]]] = {"train": [], "test": []}
+        failed: list[dict[str, object]] = []
+        for spec in args.parts:
+            name, _, folder = spec.rpartition("=")
+            built = removal_rows(folder, describe, args.test_percent, source=name or "part")
+            for split, found in built.rows.items():
+                rows[split].extend(found)
+            failed.extend(built.failed)
+        about = {"parts": args.parts, "removals": True, "test_percent": args.test_percent}
+        summary = write_edit_rows(EditRows(rows, failed), args.output, about, name="removals")
+    rows_said = ", ".join(f"{k} {v}" for k, v in summary.rows.items())
+    failed_said = ", ".join(f"{k} {v}" for k, v in summary.failed.items()) or "none"
     cells = sum(k["before_cells"] for k in summary.kept.values())
     kept = sum(k["kept"] for k in summary.kept.values())
+    record = "edits.json" if args.edits else "removals.json"
     print(
-        f"edit rows: {rows}; left out: {failed} (edits.json says why); before cells kept unchanged: {kept} of "
-        f"{cells}; written to {args.output}"
+        f"edit rows: {rows_said}; left out: {failed_said} ({record} says why); before cells kept unchanged: {kept} "
+        f"of {cells}; written to {args.output}"
     )
     return 0
 

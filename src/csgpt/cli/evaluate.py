@@ -21,7 +21,14 @@ def add_parser(sub: Any) -> None:
         description="Writes OUT/report.md, report.json, Figure 5 and 6 (PNG and CSV) and records.jsonl "
         "(one line per pair; a stopped run given the same command continues).",
     )
-    p.add_argument("--model", help="the model to evaluate (default: the shipped no-text model)")
+    p.add_argument(
+        "--task",
+        choices=("complete", "edit"),
+        default="complete",
+        help="complete: the paper's completion metrics; edit: an edit model on edit rows (csgpt dataset --edits, "
+        "--removals): valid, exact, cells kept, damaged, seconds",
+    )
+    p.add_argument("--model", help="the model to evaluate (default: the shipped no-text model, or edit model)")
     p.add_argument(
         "--text-model",
         help="also evaluate this text model on the same pairs (Table 3); 'default' for the shipped one",
@@ -50,6 +57,8 @@ def add_parser(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.task == "edit":
+        return _run_edits(args)
     from csgpt.evaluate.report import table1
     from csgpt.evaluate.run import EvaluateOptions, evaluate
 
@@ -65,5 +74,17 @@ def run(args: argparse.Namespace) -> int:
         models.append(("text", None if args.text_model == "default" else args.text_model))
     summary = evaluate(args.data, args.output, models, options, progress=not args.no_progress)
     print("\n".join(table1(summary)))
+    print(f"wrote {args.output}/report.md")
+    return 0
+
+
+def _run_edits(args: argparse.Namespace) -> int:
+    from csgpt.evaluate.edits import EditEvaluateOptions, evaluate_edits, report_lines
+
+    if args.text_model or args.sources:
+        raise SystemExit("csgpt evaluate --task edit: --text-model and --source are for completions")
+    options = EditEvaluateOptions(args.split, args.limit, DecodingConfig(**given_fields(args, DecodingConfig)))
+    summary = evaluate_edits(args.model, args.data, args.output, options, progress=not args.no_progress)
+    print("\n".join(report_lines(summary)))
     print(f"wrote {args.output}/report.md")
     return 0

@@ -125,8 +125,9 @@ def cell_fault(cell: Cell, before: Sequence[Cell]) -> CellFault | None:
     """What keeps a new cell from following the cells ``before`` it, or None when it can.
 
     It can when it is bounded and non-empty, overlaps none of them, and shares a boundary patch
-    of positive area with at least one: the checks of :func:`judge`, made as each cell is written,
-    within a tenth of a part's budget of work.
+    of positive area with at least one (a first cell, with none before it, need touch nothing):
+    the checks of :func:`judge`, made as each cell is written, within a tenth of a part's budget
+    of work.
 
     Raises:
         GeometryError: the cell cannot be judged (the CAD kernel fails on it, or it would take
@@ -153,7 +154,7 @@ def cell_fault(cell: Cell, before: Sequence[Cell]) -> CellFault | None:
                 overlaps.append(i)
             elif not touches:
                 touches = contact_area(cell, other) > tolerances.AREA
-    return _fault(True, None, overlaps, touches)
+    return _fault(True, None, overlaps, touches or not before)
 
 
 def _kernel_fault(cell: Cell, before: Sequence[Cell]) -> CellFault | None:
@@ -162,7 +163,8 @@ def _kernel_fault(cell: Cell, before: Sequence[Cell]) -> CellFault | None:
     report = check_cells([*before, cell])
     n = len(before)
     overlaps = [i for i, j in report.overlaps if j == n]
-    return _fault(report.bounded[n], report.volumes[n], overlaps, any(j == n for _, j in report.contacts))
+    touches = not before or any(j == n for _, j in report.contacts)
+    return _fault(report.bounded[n], report.volumes[n], overlaps, touches)
 
 
 def _fault(bounded: bool, volume: float | None, overlaps: Sequence[int], touches: bool) -> CellFault | None:

@@ -33,13 +33,17 @@ from csgpt.dataset.canonical import shifted
 from csgpt.dataset.work import write_atomic
 from csgpt.errors import CsgptError
 from csgpt.script import read_script_file, write_script
+from csgpt.script.edits import edit_answer, edit_prompt
 
 __all__ = [
     "EDIT_COLUMNS",
     "EditRows",
     "EditSummary",
     "build_edit_rows",
+    "cell_key",
+    "connected_order",
     "kept_cells",
+    "training_columns",
     "write_edit_dataset",
     "write_edit_rows",
 ]
@@ -62,12 +66,18 @@ EDIT_COLUMNS = (
     "params",
     "before_part_id",
     "after_part_id",
+    "input",
+    "output",
+    "text",
 )
 """A row's columns. ``before`` and ``after`` are canonical scripts (surfaces ``S1``, ``S2``, ... in
 order of first use) in one frame, the before part's corner at the origin; ``instruction`` is the
 plainest phrasing and ``instructions`` every phrasing; ``old``, ``new`` and ``params`` (the before
 part's parameters) are JSON; ``kept`` names the before part's cells that the after part holds
-unchanged and ``kept_as`` the same cells' names in the after part, in the same order."""
+unchanged and ``kept_as`` the same cells' names in the after part, in the same order. ``input`` and
+``output`` are what a model is trained on (:mod:`csgpt.script.edits`: the before part under its
+``# edit:`` line; the cells to remove, then those to add); ``text`` is empty. In the train split
+each phrasing of an instruction is a row of its own."""
 
 
 @dataclass(frozen=True)
@@ -95,7 +105,7 @@ class EditSummary:
     kept: dict[str, dict[str, int]] = field(default_factory=dict)
 
 
-def _cell_key(cell: Cell) -> tuple[tuple[str, tuple[float, ...], int], ...]:
+def cell_key(cell: Cell) -> tuple[tuple[str, tuple[float, ...], int], ...]:
     """A cell by value: its half-spaces in canonical order, each surface's type and numbers and the side."""
     return tuple(
         (type(h.surface).__name__, tuple(parameters(h.surface).values()), h.sense) for h in cell.canonical().halfspaces
@@ -105,18 +115,70 @@ def _cell_key(cell: Cell) -> tuple[tuple[str, tuple[float, ...], int], ...]:
 def kept_cells(before: Sequence[Cell], after: Sequence[Cell]) -> list[tuple[int, int]]:
     """The cells of ``before`` that ``after`` holds unchanged, as ``(index in before, index in after)``.
 
-    Cells are compared by value (:func:`_cell_key`), in one frame; a cell that occurs twice is
+    Cells are compared by value (:func:`cell_key`), in one frame; a cell that occurs twice is
     matched at most as often as the other part holds it.
     """
     free: dict[Any, list[int]] = {}
     for j, cell in enumerate(after):
-        free.setdefault(_cell_key(cell), []).append(j)
+        free.setdefault(cell_key(cell), []).append(j)
     pairs = []
     for i, cell in enumerate(before):
-        places = free.get(_cell_key(cell))
+        places = free.get(cell_key(cell))
         if places:
             pairs.append((i, places.pop(0)))
     return pairs
+
+
+def connected_order(kept: Sequence[Cell], added: Sequence[Cell]) -> list[int]:
+    """An order of ``added`` in which each cell touches a kept cell or one added before it, where one exists.
+
+    A completion is checked cell by cell, each against the cells before it; the added cells of an
+    edit are written in this order so that a model learns to write them so. Cells that touch
+    nothing yet go last, in their order.
+    """
+    from csgpt.cad.checks import check_cells
+
+    n = len(kept)
+    touching: dict[int, set[int]] = {i: set() for i in range(n + len(added))}
+    for i, j in check_cells([*kept, *added]).contacts:
+        touching[i].add(j)
+        touching[j].add(i)
+    placed = set(range(n))
+    order: list[int] = []
+    waiting = list(range(n, n + len(added)))
+    while waiting:
+        ready = next((k for k in waiting if touching[k] & placed or not placed), None)
+        if ready is None:
+            order.extend(k - n for k in waiting)
+            break
+        waiting.remove(ready)
+        placed.add(ready)
+        order.append(ready - n)
+    return order
+
+
+def training_columns(
+    before: Sequence[Cell], after: Sequence[Cell], kept: Sequence[tuple[int, int]], instruction: str
+) -> dict[str, str]:
+    """A row's ``input``, ``output`` and ``text``: remove the before cells not kept, add the after cells not kept."""
+    kept_before, kept_after = {i for i, _ in kept}, {j for _, j in kept}
+    removed = [i for i in range(len(before)) if i not in kept_before]
+    added = [after[j] for j in range(len(after)) if j not in kept_after]
+    remaining = [before[i] for i in sorted(kept_before)]
+    ordered = [added[k] for k in connected_order(remaining, added)] if added else []
+    return {
+        "input": edit_prompt(write_script(before), instruction),
+        "output": edit_answer(before, removed, ordered),
+        "text": "",
+    }
+
+
+def by_phrasing(row: dict[str, Any]) -> list[dict[str, Any]]:
+    """A row once per phrasing of its instruction, each with its own ``instruction`` and ``input``."""
+    return [
+        {**row, "instruction": phrasing, "input": edit_prompt(row["input"], phrasing)}
+        for phrasing in row["instructions"]
+    ]
 
 
 def _conversions(parts_dir: Path) -> tuple[dict[str, dict[str, Any]], dict[str, list[dict[str, Any]]]]:
@@ -176,6 +238,7 @@ def _row(triple: dict[str, Any], parts_dir: Path, steps_dir: Path, conversions: 
         "params": json.dumps(triple["params"], sort_keys=True),
         "before_part_id": before_id,
         "after_part_id": after_id,
+        **training_columns(before, after, kept, instructions[0]),
     }
 
 
@@ -247,28 +310,33 @@ def write_edit_dataset(
     return write_edit_rows(built, output_dir, about)
 
 
-def write_edit_rows(built: EditRows, output_dir: str | Path, about: dict[str, Any]) -> EditSummary:
-    """Write edit rows as ``train-*.parquet`` and ``test-*.parquet`` with ``edits.json`` (``about``, the
-    counts, what was left out and why, cells kept by edit kind) into ``output_dir``."""
+def write_edit_rows(built: EditRows, output_dir: str | Path, about: dict[str, Any], name: str = "edits") -> EditSummary:
+    """Write edit rows as ``train-<name>.parquet`` and ``test-<name>.parquet`` with ``<name>.json`` (``about``,
+    the counts, what was left out and why, cells kept by edit kind) into ``output_dir``.
+
+    Only this name's files are replaced, so the triples' rows (``edits``) and the removals' rows
+    (``removals``) can share one folder, which trains as one dataset.
+    """
     import pyarrow as pa
     import pyarrow.parquet as pq
 
     out = Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
-    for old in out.glob("*.parquet"):
+    for old in out.glob(f"*-{name}.parquet"):
         old.unlink()
     shards = {}
-    for split, rows in built.rows.items():
+    for split, edits in built.rows.items():
+        rows = [r for row in edits for r in by_phrasing(row)] if split == "train" else edits
         if rows:
-            name = f"{split}-00000-of-00001.parquet"
-            pq.write_table(pa.Table.from_pylist(rows, schema=_schema()), out / name, compression="zstd")
-            shards[split] = [name]
+            shard = f"{split}-{name}.parquet"
+            pq.write_table(pa.Table.from_pylist(rows, schema=_schema()), out / shard, compression="zstd")
+            shards[split] = [shard]
     kinds: Counter[str] = Counter()
     kept: dict[str, dict[str, int]] = {}
     for row in (r for rows in built.rows.values() for r in rows):
-        name = f"{row['family']}/{row['kind']}"
-        kinds[name] += 1
-        entry = kept.setdefault(name, {"before_cells": 0, "kept": 0, "triples_keeping_some": 0})
+        kind = f"{row['family']}/{row['kind']}"
+        kinds[kind] += 1
+        entry = kept.setdefault(kind, {"before_cells": 0, "kept": 0, "triples_keeping_some": 0})
         entry["before_cells"] += row["before_cells"]
         entry["kept"] += len(row["kept"])
         entry["triples_keeping_some"] += bool(row["kept"])
@@ -279,5 +347,5 @@ def write_edit_rows(built: EditRows, output_dir: str | Path, about: dict[str, An
         kept=dict(sorted(kept.items())),
     )
     record = {**about, "summary": asdict(summary), "shards": shards, "failed": built.failed}
-    write_atomic(out / "edits.json", (json.dumps(record, indent=1, sort_keys=True) + "\n").encode())
+    write_atomic(out / f"{name}.json", (json.dumps(record, indent=1, sort_keys=True) + "\n").encode())
     return summary

@@ -25,7 +25,7 @@ from csgpt.csg.aligned import bounding_box
 from csgpt.csg.cells import Cell
 from csgpt.dataset.build import in_test_split
 from csgpt.dataset.canonical import at_origin
-from csgpt.dataset.edits import EditRows
+from csgpt.dataset.edits import EditRows, training_columns
 from csgpt.dataset.units import Skipped, load_parts
 from csgpt.errors import CsgptError
 from csgpt.script import write_script
@@ -106,6 +106,9 @@ def removal_rows(parts_dir: str | Path, describe: Describe, test_percent: int = 
                     "params": json.dumps({"part_id": pid}),
                     "before_part_id": pid,
                     "after_part_id": "",
+                    **training_columns(
+                        cells, [cells[k] for k in rest], list(zip(rest, range(len(rest)))), instructions[0]
+                    ),
                 }
             )
     failed[:0] = [{"edit_id": s.part_id, "reason": s.reason} for s in skipped]

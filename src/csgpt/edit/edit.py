@@ -1,0 +1,304 @@
+"""Editing a whole part by an instruction: the cells to remove, then the cells to add, each checked.
+
+The part (a script or a STEP file) is moved to the origin and written in the script format under
+``# edit: <instruction>`` (:mod:`csgpt.script.edits`), as the edit model saw its training parts.
+The search has two stages, under one time limit:
+
+1. **What to remove.** The model writes remove lines (``# remove: C2 C5``) for the candidates,
+   under a grammar that allows only the part's cell names. Where it would end its answer after the
+   line (the end is its most likely next token), that candidate removes and adds nothing more.
+2. **What to add.** Each other remove line is grown on cell by cell, as a completion is
+   (:func:`csgpt.complete.stepwise.grow_candidates`), against the cells the line keeps.
+
+Every candidate's answer is then checked whole (:func:`csgpt.edit.checks.judge_edit`) and the
+most likely one that passed is the edit; the cells after it are moved back to the part's frame.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from csgpt.complete.budget import Deadline, Progress, ProgressCallback
+from csgpt.complete.grammar import GrammarLimits
+from csgpt.complete.inputs import check_input, read_input, source_name
+from csgpt.complete.model import LoadedModel, load_model
+from csgpt.complete.sampling import Sample, decoding_threads, sample_completions
+from csgpt.complete.settings import DecodingConfig
+from csgpt.complete.stepwise import grow_candidates
+from csgpt.csg.aligned import bounding_box
+from csgpt.csg.cells import Cell
+from csgpt.dataset.canonical import shifted
+from csgpt.edit.checks import EditVerdict, judge_edit
+from csgpt.errors import CsgptError
+from csgpt.script import Script, read_script, write_script
+from csgpt.script.edits import REMOVE_PREFIX, edit_prompt, kept_context, read_remove_line
+
+__all__ = ["EditCandidate", "EditResult", "default_edit_model_dir", "edit"]
+
+DEFAULT_LIMITS = GrammarLimits()
+REMOVE_LINE_TOKENS = 96
+"""The most tokens a remove line may take (a part of 100 cells named one by one)."""
+
+
+def default_edit_model_dir() -> Path:
+    """The edit model that ships in the package."""
+    return Path(__file__).resolve().parent.parent / "models" / "edit"
+
+
+@dataclass(frozen=True)
+class EditCandidate:
+    """One answer and what the checks said of it.
+
+    Attributes:
+        text: the answer as the model wrote it: the remove line, then the added cells.
+        log_prob: the model's log-probability of it.
+        verdict: the checks' findings.
+        stopped: why it stopped unfinished, when it did (it then fails).
+    """
+
+    text: str
+    log_prob: float
+    verdict: EditVerdict
+    stopped: str | None = None
+
+    @property
+    def passed(self) -> bool:
+        return self.stopped is None and self.verdict.passed
+
+
+@dataclass(frozen=True)
+class EditResult:
+    """An edit's outcome.
+
+    Attributes:
+        instruction: the instruction.
+        before: the part as prompted (at the origin, named as in ``before_script``).
+        before_script: the part written in the script format.
+        shift: what moves the part from its own frame to the prompt's (the corner of its box to the origin).
+        candidates: every answer, checked.
+        best: the most likely answer that passed, if any.
+        seconds: the time of the search.
+        timed_out: whether the time limit stopped it.
+        settings: the decoding settings and the model.
+    """
+
+    instruction: str
+    before: Script
+    before_script: str
+    shift: tuple[float, ...]
+    candidates: tuple[EditCandidate, ...]
+    best: EditCandidate | None
+    seconds: float
+    timed_out: bool
+    settings: dict[str, Any]
+
+    @property
+    def passed(self) -> bool:
+        return self.best is not None
+
+    def _answer(self) -> Any:
+        if self.best is None or self.best.verdict.answer is None:
+            raise CsgptError(f"no edit passed the checks: {self.why_none()}")
+        return self.best.verdict.answer
+
+    @property
+    def removed(self) -> tuple[str, ...]:
+        """The names (in ``before_script``) of the cells the edit removed."""
+        return tuple(f"C{i + 1}" for i in self._answer().removed)
+
+    @property
+    def cells(self) -> tuple[Cell, ...]:
+        """The part after the edit, in the prompt's frame: the kept cells, then the added ones."""
+        cells: tuple[Cell, ...] = self._answer().cells
+        return cells
+
+    @property
+    def added(self) -> tuple[Cell, ...]:
+        cells: tuple[Cell, ...] = self._answer().added.cells
+        return cells
+
+    @property
+    def kept(self) -> tuple[Cell, ...]:
+        cells: tuple[Cell, ...] = self._answer().kept.cells
+        return cells
+
+    def own_frame(self, cells: Sequence[Cell]) -> tuple[Cell, ...]:
+        """Cells of the prompt's frame moved back to the input's own frame."""
+        return shifted(cells, [-x for x in self.shift])
+
+    def after_script(self, own_frame: bool = True) -> str:
+        """The part after the edit as a script, in the input's own frame (or the prompt's)."""
+        return write_script(self.own_frame(self.cells) if own_frame else self.cells)
+
+    def why_none(self) -> str:
+        """Why no answer passed ("" when one did)."""
+        if self.best is not None:
+            return ""
+        if not self.candidates:
+            return "no answer was written before the time limit; give more time (--time-limit)"
+        first = next(iter(self.candidates))
+        why = first.stopped or "; ".join(first.verdict.problems) or "it failed the checks"
+        late = "the time limit was reached; " if self.timed_out else ""
+        return f"{late}none of the {len(self.candidates)} answers passed, the most likely because {why}"
+
+
+def edit(
+    source: Script | str | Path,
+    instruction: str,
+    model: LoadedModel | str | Path | None = None,
+    config: DecodingConfig | None = None,
+    *,
+    limits: GrammarLimits = DEFAULT_LIMITS,
+    progress: ProgressCallback | None = None,
+    **settings: Any,
+) -> EditResult:
+    """Edit a part by an instruction ("make the plate 3 mm thicker").
+
+    Args:
+        source: the part: a script (text, file or :class:`~csgpt.script.Script`) or a STEP file.
+        instruction: what to change, in words, on one line.
+        model: a loaded edit model, its folder, or None for the one that ships.
+        config: the decoding settings (:class:`~csgpt.complete.settings.DecodingConfig`).
+        limits: the grammar's bounds on the cells added.
+        progress: called at each stage and while sampling.
+        **settings: fields of the decoding settings to replace (``num_candidates=4``).
+
+    Raises:
+        CsgptError: bad settings or instruction, a part that does not read or is not valid, a
+            missing model, or a prompt too long for the model.
+    """
+    decoding = (config or DecodingConfig()).with_changes(**settings)
+    decoding.check()
+    say = progress or (lambda _: None)
+    say(Progress("reading the part"))
+    name = source_name(source)
+    part = read_input(source)
+    if not part.cells:
+        raise CsgptError(f"{name} has no cells: there is nothing to edit")
+    check_input(part.cells, name)
+    lo, _ = bounding_box(part.cells)
+    shift = tuple(-x for x in lo)
+    before_script = write_script(shifted(part.cells, shift))
+    before = read_script(before_script)
+    prompt = edit_prompt(before_script, instruction)  # refuses a blank or multi-line instruction
+    say(Progress("loading the model"))
+    loaded = model if isinstance(model, LoadedModel) else load_model(model or default_edit_model_dir())
+    start = time.perf_counter()
+    deadline = Deadline(decoding.time_limit)
+    with decoding_threads(decoding.threads):
+        candidates = _search(loaded, prompt, before, decoding, limits, deadline, say)
+    passed = [c for c in candidates if c.passed]
+    best = max(passed, key=lambda c: c.log_prob) if passed else None
+    return EditResult(
+        instruction.strip(),
+        before,
+        before_script,
+        shift,
+        tuple(candidates),
+        best,
+        time.perf_counter() - start,
+        deadline.expired,
+        {"model": str(loaded.folder), **decoding.to_dict()},
+    )
+
+
+def _remove_grammar(cells: int) -> str:
+    """The grammar of remove lines of a part of ``cells`` cells: ``none``, or cell names ascending, each once."""
+    rules = [
+        f'root ::= "{REMOVE_PREFIX} " ("none" | '
+        + " | ".join(f'"C{i}" after{i}' for i in range(1, cells + 1))
+        + ') "\\n"'
+    ]
+    for i in range(1, cells + 1):
+        more = " | ".join(f'" C{j}" after{j}' for j in range(i + 1, cells + 1))
+        rules.append(f"after{i} ::= ({more})?" if more else f'after{i} ::= ""')
+    return "\n".join(rules) + "\n"
+
+
+def _search(
+    loaded: LoadedModel,
+    prompt: str,
+    before: Script,
+    decoding: DecodingConfig,
+    limits: GrammarLimits,
+    deadline: Deadline,
+    say: ProgressCallback,
+) -> list[EditCandidate]:
+    from csgpt.train.prompts import encode_prompt
+
+    prompt_ids = encode_prompt(loaded.tokenizer, prompt)
+    lines = _remove_lines(loaded, prompt_ids, len(before.cells), decoding, deadline, say)
+    candidates: list[EditCandidate] = []
+    for head, sample, count in lines:
+        if deadline.expired:
+            break
+        if sample.finished:  # the model ends its answer after the remove line
+            candidates.append(EditCandidate(head, sample.log_prob, judge_edit(head, before)))
+            continue
+        kept = kept_context(before, read_remove_line(head, len(before.cells)))
+        say(Progress(f"adding cells after '{head.strip()}'", seconds_left=deadline.left, time_limit=deadline.seconds))
+        grown = grow_candidates(
+            loaded,
+            [*prompt_ids, *sample.ids],
+            kept,
+            (),
+            num=count,
+            temperature=decoding.temperature,
+            max_new_tokens=max(1, decoding.max_new_tokens - len(sample.ids)),
+            seed=decoding.seed,
+            grammar=loaded.grammar(len(before.names), len(before.cells), limits),
+            redraws=decoding.redraws,
+            deadline=deadline,
+            progress=say,
+        )
+        for g in grown:
+            text = head + g.sample.text
+            log_prob = sum(sample.log_probs) + g.sample.log_prob
+            stopped = None if g.whole else g.gave_up
+            verdict = judge_edit(text, before) if stopped is None else EditVerdict(None, {"parses": False})
+            candidates.append(EditCandidate(text, log_prob, verdict, stopped))
+    return candidates
+
+
+def _remove_lines(
+    loaded: LoadedModel,
+    prompt_ids: Sequence[int],
+    cells: int,
+    decoding: DecodingConfig,
+    deadline: Deadline,
+    say: ProgressCallback,
+) -> list[tuple[str, Sample, int]]:
+    """The distinct remove lines sampled, each with its sample and how many candidates drew it, the most likely first.
+
+    A line's sample counts as finished when the model would more likely end its answer after it than not.
+    """
+    say(Progress("choosing the cells to remove", seconds_left=deadline.left, time_limit=deadline.seconds))
+    grammar = loaded.compiler.compile_grammar(_remove_grammar(cells))
+    samples = sample_completions(
+        loaded,
+        prompt_ids,
+        num=decoding.num_candidates,
+        temperature=decoding.temperature,
+        max_new_tokens=REMOVE_LINE_TOKENS,
+        seed=decoding.seed,
+        grammar=grammar,
+        deadline=deadline,
+    )
+    counts: dict[str, int] = {}
+    first: dict[str, Sample] = {}
+    for s in samples:
+        if not s.finished:
+            continue  # cut by the deadline or the token limit
+        counts[s.text] = counts.get(s.text, 0) + 1
+        first.setdefault(s.text, s)
+    lines = []
+    for text in sorted(counts, key=lambda t: -sum(first[t].log_probs)):
+        s = first[text]
+        ends = s.end_log_prob > math.log(0.5)
+        lines.append((text, Sample(s.ids, s.pieces, s.log_probs, s.end_log_prob, ends), counts[text]))
+    return lines

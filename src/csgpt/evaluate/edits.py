@@ -1,0 +1,180 @@
+"""Measuring an edit model on held-out edits: valid, exact, cells kept, damage, seconds.
+
+Each row of the split (``csgpt dataset --edits`` and ``--removals`` rows; the test split holds
+before parts whose family parameters, or part ids, training never saw) is edited by its plainest
+instruction and scored against its after part (:func:`csgpt.edit.checks.score_edit`):
+
+* **valid**: an answer passed every check of :data:`csgpt.edit.checks.EDIT_CHECKS`;
+* **exact**: the result is the after part, cell for cell;
+* **kept**: of the cells the after part keeps from the part before, the share the result kept
+  unchanged (summed over the edits);
+* **damaged**: edits whose result lost a cell the after part keeps, one the instruction did not name;
+* **seconds**: of the search, p50, p95 and max.
+
+Records go to ``records.jsonl`` as each edit is done, and a run given the same command continues;
+``report.json`` and ``report.md`` hold the figures, overall and by edit kind.
+"""
+
+from __future__ import annotations
+
+import json
+import random
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from csgpt.complete.settings import DecodingConfig
+from csgpt.errors import CsgptError
+
+__all__ = ["EditEvaluateOptions", "evaluate_edits", "report_lines", "summarize_edits"]
+
+
+@dataclass(frozen=True)
+class EditEvaluateOptions:
+    """What to measure: the split, how many edits (drawn with the decoding seed), the decoding settings."""
+
+    split: str = "test"
+    limit: int | None = None
+    decoding: DecodingConfig = field(default_factory=DecodingConfig)
+
+
+def _rows(data_dir: Path, options: EditEvaluateOptions) -> list[dict[str, Any]]:
+    import pyarrow.parquet as pq
+
+    shards = sorted(data_dir.glob(f"{options.split}-*.parquet"))
+    rows = [r for shard in shards for r in pq.read_table(shard).to_pylist() if "kept" in r]
+    if not rows:
+        raise CsgptError(
+            f"{data_dir}: no {options.split} edit rows; write them with `csgpt dataset PARTS --edits EDITS.jsonl -o "
+            f"{data_dir}` (or --removals)"
+        )
+    rows.sort(key=lambda r: r["edit_id"])
+    if options.limit is not None and options.limit < len(rows):
+        rows = random.Random(options.decoding.seed).sample(rows, options.limit)
+    return rows
+
+
+def _quantile(ordered: Sequence[float], share: float) -> float | None:
+    if not ordered:
+        return None
+    return ordered[min(len(ordered) - 1, int(share * len(ordered)))]
+
+
+def summarize_edits(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """The figures over records: overall and by ``family/kind``."""
+
+    def figures(group: Sequence[dict[str, Any]]) -> dict[str, Any]:
+        seconds = sorted(r["seconds"] for r in group)
+        to_keep = sum(r["to_keep"] for r in group)
+        return {
+            "edits": len(group),
+            "valid": sum(r["valid"] for r in group) / len(group),
+            "exact": sum(r["exact"] for r in group) / len(group),
+            "kept": sum(r["kept"] for r in group) / to_keep if to_keep else None,
+            "damaged": sum(bool(r["damaged"]) for r in group),
+            "seconds_p50": _quantile(seconds, 0.5),
+            "seconds_p95": _quantile(seconds, 0.95),
+            "seconds_max": seconds[-1] if seconds else None,
+        }
+
+    if not records:
+        return {"edits": 0}
+    kinds: dict[str, list[dict[str, Any]]] = {}
+    for r in records:
+        kinds.setdefault(f"{r['family']}/{r['kind']}", []).append(r)
+    return {**figures(records), "by_kind": {k: figures(v) for k, v in sorted(kinds.items())}}
+
+
+def _number(x: Any, digits: int = 3) -> str:
+    return "-" if x is None else f"{x:.{digits}f}" if isinstance(x, float) else str(x)
+
+
+def report_lines(summary: dict[str, Any]) -> list[str]:
+    """The summary as a Markdown table: all edits, then each kind."""
+    head = "| edits | n | valid | exact | kept | damaged | s p50 | s p95 | s max |"
+    lines = [head, "|---|---|---|---|---|---|---|---|---|"]
+    groups = [("all", summary), *summary.get("by_kind", {}).items()]
+    for name, g in groups:
+        if not g.get("edits"):
+            continue
+        lines.append(
+            f"| {name} | {g['edits']} | {_number(g['valid'])} | {_number(g['exact'])} | {_number(g['kept'])} | "
+            f"{g['damaged']} | {_number(g['seconds_p50'], 1)} | {_number(g['seconds_p95'], 1)} | "
+            f"{_number(g['seconds_max'], 1)} |"
+        )
+    return lines
+
+
+def evaluate_edits(
+    model: str | Path | None,
+    data_dir: str | Path,
+    output_dir: str | Path,
+    options: EditEvaluateOptions = EditEvaluateOptions(),
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Edit every drawn row of the split with the model and write the records and the report.
+
+    Raises:
+        CsgptError: no edit rows in the split, or the model is missing.
+    """
+    from csgpt.complete.model import load_model
+    from csgpt.edit import default_edit_model_dir, edit, score_edit
+
+    out = Path(output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = _rows(Path(data_dir), options)
+    loaded = load_model(model or default_edit_model_dir())
+    path = out / "records.jsonl"
+    done = {}
+    if path.exists():
+        for line in path.read_text().splitlines():
+            if line.strip():
+                record = json.loads(line)
+                done[record["edit_id"]] = record
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(rows), desc="evaluate --task edit", unit="edit", initial=len(done))
+    with path.open("a") as f:
+        for row in rows:
+            if row["edit_id"] in done:
+                continue
+            result = edit(row["before"], row["instruction"], loaded, options.decoding)
+            score = score_edit(result.cells if result.passed else None, row)
+            record = {
+                "edit_id": row["edit_id"],
+                "family": row["family"],
+                "kind": row["kind"],
+                "instruction": row["instruction"],
+                "valid": result.passed,
+                "exact": score.exact,
+                "kept": score.kept,
+                "to_keep": score.to_keep,
+                "damaged": list(score.damaged),
+                "seconds": round(result.seconds, 3),
+                "timed_out": result.timed_out,
+                "answer": result.best.text if result.best else None,
+                "target": row["output"],
+                "why_none": result.why_none() or None,
+            }
+            f.write(json.dumps(record) + "\n")
+            f.flush()
+            done[row["edit_id"]] = record
+            if bar is not None:
+                bar.update(1)
+    if bar is not None:
+        bar.close()
+    records = [done[r["edit_id"]] for r in rows]
+    summary = {
+        "model": str(loaded.folder),
+        "data": str(data_dir),
+        "split": options.split,
+        "decoding": options.decoding.to_dict(),
+        **summarize_edits(records),
+    }
+    (out / "report.json").write_text(json.dumps(summary, indent=1) + "\n")
+    lines = [f"# Edits of {data_dir} ({options.split}), model {loaded.folder}", "", *report_lines(summary), ""]
+    (out / "report.md").write_text("\n".join(lines))
+    return summary
