@@ -36,3 +36,21 @@ def test_the_command_writes_removals_and_says_what_gave_none(tmp_path, capsys):
     assert "left out: nothing to remove 1" in capsys.readouterr().out
     record = json.loads((tmp_path / "data" / "removals.json").read_text())
     assert sum(record["summary"]["rows"].values()) == 1 and record["failed"][0]["edit_id"] == "block"
+
+
+def test_removals_can_be_capped_per_part_and_large_parts_left_out(tmp_path):
+    parts = write_parts_dir(tmp_path / "parts", {n: EXAMPLES[n]().cells for n in ("boss_plate", "stud_plate")})
+    capped = removal_rows(parts, describe, per_part=2)
+    ids = sorted(r["edit_id"] for split in capped.rows.values() for r in split)
+    assert ids[0] == "boss_plate~remove-C2" and len(ids) == 3  # the stud plate's 6 studs: 2 of them
+    assert capped.rows == removal_rows(parts, describe, per_part=2).rows  # the same 2 every time
+    small = removal_rows(parts, describe, max_cells=3)
+    assert [r["edit_id"] for split in small.rows.values() for r in split] == ["boss_plate~remove-C2"]
+    assert [f["reason"] for f in small.failed] == ["more cells than 3: 7"]
+
+
+def test_a_removal_is_learnt_as_its_remove_line_alone(tmp_path):
+    parts = write_parts_dir(tmp_path / "parts", {"boss_plate": EXAMPLES["boss_plate"]().cells})
+    (row,) = [r for split in removal_rows(parts, describe).rows.values() for r in split]
+    assert row["output"] == "# remove: C2\n"
+    assert row["input"].startswith("# edit: remove the cylindrical boss on top\nimport openmc\n")

@@ -101,6 +101,10 @@ def add_parser(sub: Any) -> None:
         "parts too): every cell touching one other cell alone, but the largest, named by the offline describer; "
         "into the same -o folder as --edits, its shards and removals.json sit beside those of the triples",
     )
+    p.add_argument(
+        "--removal-max-cells", type=int, metavar="N", help="with --removals: leave out parts of more than N cells"
+    )
+    p.add_argument("--removals-per-part", type=int, metavar="N", help="with --removals: at most N removals of one part")
     p.add_argument("--workers", type=int, default=2, help="processes for the per-part work")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_dataset_options(p)
@@ -142,11 +146,24 @@ def _run_edits(args: argparse.Namespace) -> int:
         failed: list[dict[str, object]] = []
         for spec in args.parts:
             name, _, folder = spec.rpartition("=")
-            built = removal_rows(folder, describe, args.test_percent, source=name or "part")
+            built = removal_rows(
+                folder,
+                describe,
+                args.test_percent,
+                source=name or "part",
+                max_cells=args.removal_max_cells,
+                per_part=args.removals_per_part,
+            )
             for split, found in built.rows.items():
                 rows[split].extend(found)
             failed.extend(built.failed)
-        about = {"parts": args.parts, "removals": True, "test_percent": args.test_percent}
+        about = {
+            "parts": args.parts,
+            "removals": True,
+            "test_percent": args.test_percent,
+            "max_cells": args.removal_max_cells,
+            "per_part": args.removals_per_part,
+        }
         summary = write_edit_rows(EditRows(rows, failed), args.output, about, name="removals")
     rows_said = ", ".join(f"{k} {v}" for k, v in summary.rows.items())
     failed_said = ", ".join(f"{k} {v}" for k, v in summary.failed.items()) or "none"

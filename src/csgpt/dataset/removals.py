@@ -15,6 +15,7 @@ The split is by the part id's hash, as the completion pairs' is, so a part is on
 
 from __future__ import annotations
 
+import hashlib
 import json
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -53,6 +54,10 @@ def removable_cells(cells: Sequence[Cell]) -> list[int]:
     return [i for i in range(len(cells)) if degree[i] == 1 and i != largest]
 
 
+def _hash(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
 def _centre(cell: Cell) -> str:
     lo, hi = bounding_box([cell])
     return "(" + ", ".join(f"{round((a + b) / 2, 1):g}" for a, b in zip(lo, hi)) + ")"
@@ -62,8 +67,22 @@ def _phrasings(words: str) -> tuple[str, ...]:
     return (f"remove the {words}", f"take off the {words}", f"delete the {words}")
 
 
-def removal_rows(parts_dir: str | Path, describe: Describe, test_percent: int = 10, source: str = "part") -> EditRows:
+def removal_rows(
+    parts_dir: str | Path,
+    describe: Describe,
+    test_percent: int = 10,
+    source: str = "part",
+    *,
+    max_cells: int | None = None,
+    per_part: int | None = None,
+) -> EditRows:
     """One row per removable cell of each converted part of ``parts_dir``; parts giving none, and why, in ``failed``.
+
+    Args:
+        max_cells: leave out parts of more cells (a model's context holds a part of so many).
+        per_part: at most this many removals of one part (so that parts of many small features,
+            such as connectors' pins, do not outnumber the rest), chosen by a hash of the part id
+            and the cell.
 
     Raises:
         CsgptError: the folder has no manifest.
@@ -73,8 +92,13 @@ def removal_rows(parts_dir: str | Path, describe: Describe, test_percent: int = 
     failed: list[dict[str, Any]] = []
     for pid, found in load_parts(parts_dir, skipped):
         cells = at_origin(found)
+        if max_cells is not None and len(cells) > max_cells:
+            failed.append({"edit_id": pid, "reason": f"more cells than {max_cells}: {len(cells)}"})
+            continue
         try:
             removable = removable_cells(cells)
+            if per_part is not None:
+                removable = sorted(sorted(removable, key=lambda i: _hash(f"{pid}~{i}"))[:per_part])
             words = {i: describe([c for k, c in enumerate(cells) if k != i], [cells[i]]) for i in removable}
         except (CsgptError, ValueError, ArithmeticError) as e:
             failed.append({"edit_id": pid, "reason": f"{type(e).__name__}: {e}"})

@@ -5,9 +5,11 @@ Copies weights, configs and tokenizer of a ``csgpt train`` folder (not its check
 ``README.md``: data, configuration, tokens seen, training time and those numbers.
 
     python -m csgpt.evaluate.ship MODEL_DIR DEST --evaluation EVAL_DIR [--evaluation EVAL_DIR ...] [--tag no_text]
+    python -m csgpt.evaluate.ship EDIT_MODEL_DIR DEST --edit-evaluation EVAL_DIR
 
 Several evaluations (the real test split's pairs in one folder, the synthetic one's in another)
-are taken together: the card's Table 1 is over all their pairs, with a column per source.
+are taken together: the card's Table 1 is over all their pairs, with a column per source. An edit
+model's card holds the figures of ``csgpt evaluate --task edit`` instead.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from csgpt.errors import CsgptError
+from csgpt.evaluate.edits import report_lines
 from csgpt.evaluate.report import source_table, table1
 from csgpt.evaluate.run import RECORDS
 from csgpt.evaluate.summary import summarize
@@ -60,15 +63,28 @@ def _evaluation(folders: Sequence[Path], tag: str) -> dict[str, Any]:
     return out
 
 
-def _card_text(card: dict[str, Any]) -> str:
-    config, training, data = card["config"], card["training"], card.get("data", {})
-    evaluation = card.get("evaluation")
-    lines = [
+def _about(card: dict[str, Any]) -> list[str]:
+    if card.get("task") == "edit":
+        return [
+            "# csgpt default model: edit",
+            "",
+            f"A Llama-style causal LM fine-tuned with `csgpt train` from `{card['config'].get('base_model')}` on edit",
+            "rows (`csgpt dataset --edits`, `--removals`); `csgpt edit` uses it when no `--model` is given.",
+        ]
+    return [
         f"# csgpt default model: {'text' if card['prompt']['with_text'] else 'no text'}",
         "",
         "A Llama-style causal LM trained from scratch with `csgpt train` on the project's own corpus;",
         "`csgpt complete` uses it when no `--model` is given"
         + (" and a `--text` is." if card["prompt"]["with_text"] else " and no `--text` is."),
+    ]
+
+
+def _card_text(card: dict[str, Any]) -> str:
+    config, training, data = card["config"], card["training"], card.get("data", {})
+    evaluation = card.get("evaluation")
+    lines = [
+        *_about(card),
         "",
         "## Data",
         "",
@@ -104,15 +120,32 @@ def _card_text(card: dict[str, Any]) -> str:
         ]
         if evaluation.get("by_source"):
             lines += ["By source (the real sources together in `real`):", "", *source_table(evaluation), ""]
+    edits = card.get("edit_evaluation")
+    if edits:
+        decoding = edits["decoding"]
+        lines += [
+            "## Evaluation (`csgpt evaluate --task edit`)",
+            "",
+            f"{edits['edits']} edits of the {edits['split']} split, {decoding['num_candidates']} candidates each at "
+            f"temperature {decoding['temperature']}, time limit {decoding['time_limit']:g} s.",
+            "",
+            *report_lines(edits),
+            "",
+        ]
     return "\n".join(lines)
 
 
 def ship_model(
-    model_dir: str | Path, dest: str | Path, evaluation: str | Path | Sequence[str | Path] | None, tag: str
+    model_dir: str | Path,
+    dest: str | Path,
+    evaluation: str | Path | Sequence[str | Path] | None,
+    tag: str,
+    edit_evaluation: str | Path | None = None,
 ) -> Path:
     """Copy a model into ``dest`` with its evaluation in ``csgpt.json`` and a ``README.md``.
 
-    ``evaluation`` is a ``csgpt evaluate`` folder, or several taken together (see the module's docstring).
+    ``evaluation`` is a ``csgpt evaluate`` folder, or several taken together (see the module's docstring);
+    ``edit_evaluation`` one of ``csgpt evaluate --task edit``, which makes the card an edit model's.
 
     Raises:
         CsgptError: the model folder is incomplete, or the evaluation has no records of ``tag``.
@@ -130,6 +163,9 @@ def ship_model(
     if evaluation is not None:
         folders = [evaluation] if isinstance(evaluation, (str, Path)) else list(evaluation)
         card["evaluation"] = _evaluation([Path(f) for f in folders], tag)
+    if edit_evaluation is not None:
+        card["task"] = "edit"
+        card["edit_evaluation"] = json.loads((Path(edit_evaluation) / "report.json").read_text())
     (tmp / MODEL_CARD).write_text(json.dumps(card, indent=1, sort_keys=True) + "\n")
     (tmp / "README.md").write_text(_card_text(card))
     shutil.rmtree(out, ignore_errors=True)
@@ -146,10 +182,11 @@ def main(argv: Sequence[str] | None = None) -> None:
         action="append",
         help="a `csgpt evaluate` output folder that evaluated this model; may be repeated (taken together)",
     )
+    parser.add_argument("--edit-evaluation", help="a `csgpt evaluate --task edit` output folder (an edit model)")
     parser.add_argument("--tag", help="the model's tag in the evaluation (default: text or no_text, from its card)")
     args = parser.parse_args(argv)
     tag = args.tag or ("text" if read_model_card(args.model)["prompt"]["with_text"] else "no_text")
-    out = ship_model(args.model, args.dest, args.evaluation, tag)
+    out = ship_model(args.model, args.dest, args.evaluation, tag, args.edit_evaluation)
     size = sum(p.stat().st_size for p in out.iterdir())
     print(f"shipped {args.model} to {out} ({size / 1e6:.1f} MB)")
 
