@@ -178,3 +178,20 @@ def test_cli_cells_keeps_the_first_cells_and_refuses_a_bad_count(model_dir, tmp_
     status = main(["complete", str(EXAMPLES_DIR / "stud_plate_base.py"), "--cells", "9", "-o", str(tmp_path / "o"),
                    "--model", str(model_dir)])  # fmt: skip
     assert status == 2 and "keep 1..3 of them, not 9" in capsys.readouterr().err
+
+
+def test_cells_around_the_reuse_surfaces_keep_what_a_completion_builds_on():
+    from csgpt.complete.inputs import cells_around
+    from csgpt.csg.surfaces import XPlane, ZCylinder
+    from csgpt.examples import EXAMPLES
+    from csgpt.script import write_script
+
+    script = read_input(write_script(EXAMPLES["stud_plate"]().cells))  # the plate C1, then its studs C2..C7
+    stud = script.cells[4]
+    side = next(s for s in stud.surfaces if isinstance(s, ZCylinder))
+    kept = cells_around(script, [side], 2)  # a stud's side: that stud, then the plate it stands on
+    assert set(kept.cells) == {stud, script.cells[0]}
+    assert kept.cells[0] == script.cells[0]  # in the script's order
+    assert len(cells_around(script, [side], 7).cells) == 7
+    with pytest.raises(CsgptError, match="no cell of the input is bounded by the reuse surfaces"):
+        cells_around(script, [XPlane(99.0)], 1)

@@ -25,7 +25,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument(
         "--cells",
         type=int,
-        help="keep only the input's first N cells (a part too large for the model: those around the faces to build on)",
+        help="keep only N of the input's cells, those around the reuse surfaces (a part too large for the model)",
     )
     p.add_argument("--text", help="what the completion should be, e.g. 'cylindrical boss on top'")
     p.add_argument("--model", help="a `csgpt train` output folder (default: the shipped model, text or no-text)")
@@ -37,10 +37,14 @@ def add_parser(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from csgpt.complete import complete, read_input, write_outputs
-    from csgpt.complete.inputs import first_cells
+    from csgpt.complete.inputs import cells_around, reuse_surfaces
 
     reuse = None if args.reuse is None else [n.strip() for n in args.reuse.split(",") if n.strip()]
-    source = args.input if args.cells is None else first_cells(read_input(args.input), args.cells)
+    source = args.input
+    if args.cells is not None:
+        script = read_input(args.input)
+        source = cells_around(script, reuse_surfaces(script, reuse), args.cells)
+        reuse = None if reuse is None else [n for n in reuse if script.names[n] in source.names.values()]
     result = complete(
         source,
         reuse,

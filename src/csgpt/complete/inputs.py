@@ -28,6 +28,7 @@ from csgpt.script.writer import write_script
 
 __all__ = [
     "STEP_SUFFIXES",
+    "cells_around",
     "check_input",
     "first_cells",
     "prompted_input",
@@ -84,6 +85,19 @@ def read_input(source: Script | str | Path) -> Script:
     return read_script_file(path)
 
 
+def _count_checked(script: Script, count: int, what: str) -> None:
+    if not 1 <= count <= len(script.cells):
+        raise CsgptError(f"{what} has {len(script.cells)} cells: keep 1..{len(script.cells)} of them, not {count}")
+
+
+def _subset(script: Script, indices: Sequence[int]) -> Script:
+    """The cells at ``indices``, in the script's order, surfaces keeping their names and the reuse they still have."""
+    cells = tuple(script.cells[i] for i in sorted(indices))
+    kept = {s for c in cells for s in c.surfaces}
+    names = {n: s for n, s in script.names.items() if s in kept}
+    return Script(cells, tuple(s for s in script.reuse if s in kept), script.text, MappingProxyType(names))
+
+
 def first_cells(script: Script, count: int, what: str = "the input") -> Script:
     """The script's first ``count`` cells, its surfaces keeping their names (a part too large to prompt whole).
 
@@ -92,12 +106,42 @@ def first_cells(script: Script, count: int, what: str = "the input") -> Script:
     Raises:
         CsgptError: ``count`` is not within 1 and the number of cells.
     """
-    if not 1 <= count <= len(script.cells):
-        raise CsgptError(f"{what} has {len(script.cells)} cells: keep 1..{len(script.cells)} of them, not {count}")
-    cells = script.cells[:count]
-    kept = {s for c in cells for s in c.surfaces}
-    names = {n: s for n, s in script.names.items() if s in kept}
-    return Script(cells, tuple(s for s in script.reuse if s in kept), script.text, MappingProxyType(names))
+    _count_checked(script, count, what)
+    return _subset(script, range(count))
+
+
+def cells_around(script: Script, reuse: Sequence[Surface], count: int, what: str = "the input") -> Script:
+    """The ``count`` cells nearest the surfaces to build on, one piece, their surfaces keeping their names.
+
+    It starts at the first cell bounded by a ``reuse`` surface and grows by contact, breadth
+    first: a cell bounded by a reuse surface before any other, then the nearest in contacts,
+    then the first in the script. A real part too large to prompt whole keeps what a completion
+    at those surfaces builds on, rather than its first cells.
+
+    Raises:
+        CsgptError: ``count`` is not within 1 and the number of cells, no cell is bounded by a
+            reuse surface, or the cells cannot be checked.
+    """
+    import heapq
+
+    _count_checked(script, count, what)
+    wanted = set(reuse)
+    seeds = {i for i, c in enumerate(script.cells) if wanted & set(c.surfaces)}
+    if not seeds:
+        raise CsgptError(f"no cell of {what} is bounded by the reuse surfaces: nothing to keep around them")
+    touching: dict[int, set[int]] = {i: set() for i in range(len(script.cells))}
+    for i, j in check_cells(script.cells).contacts:
+        touching[i].add(j)
+        touching[j].add(i)
+    first = min(seeds)
+    queue, kept, seen = [(0, 0, first)], [], {first}
+    while queue and len(kept) < count:
+        _, depth, i = heapq.heappop(queue)
+        kept.append(i)
+        for j in touching[i] - seen:
+            seen.add(j)
+            heapq.heappush(queue, (j not in seeds, depth + 1, j))
+    return _subset(script, kept)
 
 
 def reuse_surfaces(script: Script, names: Sequence[str] | None) -> tuple[Surface, ...]:
