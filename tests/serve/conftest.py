@@ -1,4 +1,4 @@
-"""Fixtures for the server's tests: a live server on loopback, headless Chromium, the real model."""
+"""Fixtures for the server's tests: a live server on loopback, headless Chromium, the real models."""
 
 from __future__ import annotations
 
@@ -17,6 +17,7 @@ import pytest
 from csgpt.errors import CsgptError
 from csgpt.script import Script
 from csgpt.serve.completion import CompletionOutcome
+from csgpt.serve.editing import EditOutcome
 
 pytest.importorskip("fastapi", reason="the server needs the serve extra: pip install 'csgpt[serve]'")
 pytest.importorskip("OCP", reason="the server meshes parts on the CAD kernel: pip install 'csgpt[cad]'")
@@ -82,6 +83,20 @@ def real_model() -> Any:
         return load_model(folder)
     except CsgptError as e:
         pytest.skip(f"no real model to complete with: {e}")
+
+
+@pytest.fixture(scope="session")
+def real_edit_model() -> Any:
+    """The edit model that ships (``src/csgpt/models/edit``), loaded, or a skip."""
+    try:
+        from csgpt.complete import load_model
+        from csgpt.edit import default_edit_model_dir
+    except ImportError as e:
+        pytest.skip(f"editing is not installed ({e})")
+    try:
+        return load_model(default_edit_model_dir())
+    except CsgptError as e:
+        pytest.skip(f"no edit model to edit with: {e}")
 
 
 @dataclass
@@ -209,3 +224,65 @@ def wait_job(client: Any, job: dict[str, Any], timeout: float = 60.0) -> dict[st
         time.sleep(0.05)
         job = client.get(f"/api/jobs/{job['id']}").json()
     return job
+
+
+def known_edit_outcome(script: str | Script, instruction: str) -> EditOutcome:
+    """The last cell of the part removed and a box added on top of the part: a sound edit, with no model.
+
+    Stands in for the model in the tests of the API, which are about the server, not about how
+    well a model edits.
+    """
+    from csgpt.csg.aligned import bounding_box
+    from csgpt.csg.shapes import box
+    from csgpt.script import read_script, write_script
+
+    part = read_script(script) if isinstance(script, str) else script
+    kept = part.cells[:-1] if len(part.cells) > 1 else part.cells
+    lo, hi = bounding_box(kept)
+    added = box((lo[0], lo[1], hi[2]), (lo[0] + 2.0, lo[1] + 2.0, hi[2] + 2.0))
+    after = write_script([*kept, added])
+    removed = (f"C{len(part.cells)}",) if len(part.cells) > 1 else ()
+    candidate = {
+        "passed": True,
+        "log_prob": -1.0,
+        "removes": f"# remove: {' '.join(removed) or 'none'}",
+        "problems": [],
+    }
+    return EditOutcome(instruction, read_script(after), after, len(kept), removed, (candidate,), seconds=0.05)
+
+
+@pytest.fixture
+def known_edit(monkeypatch: pytest.MonkeyPatch) -> list[tuple[str, Any]]:
+    """Make the server edit with :func:`known_edit_outcome`; returns the requests it got (instruction, settings)."""
+    from csgpt.serve.editing import Editor
+
+    seen: list[tuple[str, Any]] = []
+
+    def edit(self: Editor, script: Any, instruction: str, settings: Any, report: Any = None) -> Any:
+        seen.append((instruction, settings))
+        if report is not None:
+            report("choosing the cells to remove: 5 s left", 0.1)
+        return known_edit_outcome(script, instruction)
+
+    monkeypatch.setattr(Editor, "edit", edit)
+    return seen
+
+
+@pytest.fixture
+def held_edit(monkeypatch: pytest.MonkeyPatch) -> tuple[threading.Event, threading.Event, list[str]]:
+    """Edits that wait at their first stage until released; returns (started, release, seen)."""
+    from csgpt.serve.editing import Editor
+
+    started, release = threading.Event(), threading.Event()
+    seen: list[str] = []
+
+    def edit(self: Editor, script: Any, instruction: str, settings: Any, report: Any = None) -> Any:
+        seen.append(instruction)
+        report("choosing the cells to remove: 5 s left", 0.1)
+        started.set()
+        release.wait(10)
+        report("adding cells", None)  # where a cancelled edit stops
+        return known_edit_outcome(script, instruction)
+
+    monkeypatch.setattr(Editor, "edit", edit)
+    return started, release, seen

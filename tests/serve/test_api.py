@@ -33,7 +33,7 @@ def open_part(client, path: str, **kwargs) -> dict:
 
 def test_health_and_examples(client):
     health = client.get("/api/health").json()
-    assert health["ok"] and health["pending"] == {"part": 0, "complete": 0}
+    assert health["ok"] and health["pending"] == {"part": 0, "complete": 0, "edit": 0}
     listed = client.get("/api/examples").json()
     assert [e["name"] for e in listed] == list(EXAMPLES)
     assert [e["cells"] for e in listed] == [len(build()) for build in EXAMPLES.values()]
@@ -286,7 +286,7 @@ def test_an_invalid_input_part_is_refused_at_once_with_what_is_wrong(client, kno
         error = response.json()["error"]
         assert message in error and "not valid" in error
     assert known_completion == []  # nothing was completed
-    assert client.get("/api/health").json()["pending"] == {"part": 0, "complete": 0}
+    assert client.get("/api/health").json()["pending"] == {"part": 0, "complete": 0, "edit": 0}
 
 
 def test_a_valid_part_of_two_touching_cells_is_accepted(client):
@@ -375,3 +375,153 @@ def test_a_request_completes_with_the_servers_settings_and_its_own(monkeypatch):
     assert seen == [DecodingConfig(time_limit=30.0), DecodingConfig(time_limit=5.0, num_candidates=2)]
     assert too_long.status_code == 422 and "time_limit may be 600 s at most" in too_long.json()["error"]
     assert "num_candidates may be 32 at most" in both.json()["error"] and "time_limit" in both.json()["error"]
+
+
+def boss_plate() -> str:
+    return write_script(EXAMPLES["boss_plate"]().cells)
+
+
+@pytest.fixture
+def edit_client(tmp_path):
+    """A server whose edit model folder exists (an empty one: loaded only when an edit runs)."""
+    with TestClient(create_app(model="/nonexistent/model", edit_model=tmp_path)) as c:
+        yield c
+
+
+def test_an_edit_is_refused_at_once_naming_the_flag_when_the_server_has_no_edit_model(known_edit):
+    with TestClient(create_app(model="/nonexistent/model", edit_model="/nonexistent/edit")) as client:
+        health = client.get("/api/health").json()
+        assert health["can_edit"] is False and health["edit_model"] == "/nonexistent/edit"
+        assert client.get("/api/settings").json()["can_edit"] is False
+        response = client.post("/api/edit", json={"script": boss_plate(), "instruction": "remove the boss"})
+    assert response.status_code == 503
+    error = response.json()["error"]
+    assert "no edit model" in error and "/nonexistent/edit" in error and "--edit-model DIR" in error
+    assert known_edit == []
+
+
+@pytest.mark.parametrize(
+    ("body", "message"),
+    [
+        ({"instruction": "   "}, "the instruction is blank"),
+        ({"instruction": "remove the boss\nand the plate"}, "the instruction must be one line"),
+        ({"instruction": "x" * 301}, "instruction: String should have at most 300 characters"),
+        ({}, "instruction: Field required"),
+        ({"instruction": "remove the boss", "num_candidates": 1000}, "num_candidates may be 32 at most"),
+        ({"instruction": "remove the boss", "time_limit": 601}, "time_limit may be 600 s at most"),
+        ({"instruction": "remove the boss", "script": "import os\n"}, "<input>:1:1: only 'import openmc' is allowed"),
+        (
+            {"instruction": "remove the boss", "script": BOX + BOX.splitlines()[-1].replace("C1", "C2") + "\n"},
+            "cells C1 and C2 overlap",
+        ),
+    ],
+    ids=["blank", "two-lines", "too-long", "missing", "candidates", "time-limit", "unreadable-script", "invalid-part"],
+)
+def test_bad_edit_requests_are_4xx(edit_client, known_edit, body, message):
+    response = edit_client.post("/api/edit", json={"script": boss_plate(), **body})
+    assert response.status_code == 422, response.text
+    assert message in response.json()["error"]
+    assert known_edit == []
+
+
+def test_an_edit_and_its_downloads(edit_client, known_edit):
+    from csgpt.complete.settings import DecodingConfig
+    from csgpt.render.views import INPUT_COLOR, OUTPUT_COLORS
+
+    body = {"script": boss_plate(), "instruction": "  swap the boss for a block ", "name": "my plate"}
+    response = edit_client.post("/api/edit", json={**body, "time_limit": 5, "num_candidates": 2})
+    assert response.status_code == 202 and response.json()["lane"] == "edit"
+    job = wait_job(edit_client, response.json())
+    assert job["status"] == "done", job["error"]
+    assert known_edit == [("swap the boss for a block", DecodingConfig(time_limit=5.0, num_candidates=2))]
+    result = job["result"]
+    assert result["kind"] == "edit" and result["passed"] and result["why_none"] is None
+    assert result["instruction"] == "swap the boss for a block"
+    assert result["removed"] == ["C2"] and result["cells"] == {"before": 2, "after": 2, "added": 1}
+    before, after = result["meshes"]["before"], result["meshes"]["after"]
+    assert [(c["role"], c["color"]) for c in before["cells"]] == [("input", list(INPUT_COLOR))] * 2
+    assert [(c["role"], c["color"]) for c in after["cells"]] == [
+        ("input", list(INPUT_COLOR)),
+        ("output", list(OUTPUT_COLORS[0])),
+    ]
+    assert read_script(result["after_script"]).cells[0] == EXAMPLES["boss_plate"]().cells[0]
+    assert result["downloads"] == ["script", "step", "stl"]
+
+    script = edit_client.get(f"/api/jobs/{job['id']}/download/script")
+    assert script.status_code == 200
+    assert 'filename="my_plate-edited.py"' in script.headers["content-disposition"]
+    assert read_script(script.text).cells == read_script(result["after_script"]).cells
+    step = edit_client.get(f"/api/jobs/{job['id']}/download/step")
+    assert step.status_code == 200 and step.content.startswith(b"ISO-10303-21;")
+    assert 'filename="my_plate-edited.step"' in step.headers["content-disposition"]
+    stl = edit_client.get(f"/api/jobs/{job['id']}/download/stl")
+    assert stl.status_code == 200 and int.from_bytes(stl.content[80:84], "little") > 0
+
+
+def test_a_failed_edit_keeps_its_error_and_the_server_keeps_serving(edit_client, tmp_path):
+    response = edit_client.post("/api/edit", json={"script": boss_plate(), "instruction": "remove the boss"})
+    job = wait_job(edit_client, response.json())
+    assert job["status"] == "failed"
+    assert str(tmp_path) in job["error"]  # the folder holds no model: said so, not a traceback
+    assert edit_client.get(f"/api/jobs/{job['id']}/download/step").status_code == 404
+    assert open_part(edit_client, "/api/parts/example", json={"name": "flange"})["cells"] == 2
+
+
+def test_a_queued_and_a_running_edit_can_be_cancelled_and_completions_do_not_wait_for_them(
+    edit_client, held_edit, known_completion
+):
+    started, release, seen = held_edit
+    body = {"script": boss_plate(), "instruction": "remove the boss"}
+    running = edit_client.post("/api/edit", json=body).json()
+    queued = edit_client.post("/api/edit", json=body).json()
+    assert started.wait(10)
+    status = edit_client.get(f"/api/jobs/{running['id']}").json()
+    assert status["stage"] == "choosing the cells to remove: 5 s left" and status["fraction"] == 0.1
+    assert edit_client.get("/api/health").json()["pending"]["edit"] == 2
+    completion = wait_job(
+        edit_client, edit_client.post("/api/complete", json={"script": plate(), "reuse": ["S6"]}).json()
+    )
+    assert completion["status"] == "done"  # in a lane of its own
+    answer = edit_client.post(f"/api/jobs/{queued['id']}/cancel")
+    assert answer.status_code == 200 and answer.json()["status"] == "cancelled"
+    answer = edit_client.post(f"/api/jobs/{running['id']}/cancel")
+    assert answer.status_code == 200 and answer.json()["stage"] == "cancelling"
+    release.set()
+    running, queued = wait_job(edit_client, running), wait_job(edit_client, queued)
+    assert running["status"] == queued["status"] == "cancelled"
+    assert "result" not in running and running["error"] is None
+    assert len(seen) == 1  # the queued one never ran
+    assert edit_client.get(f"/api/jobs/{running['id']}/download/script").status_code == 404
+    assert edit_client.get("/api/health").json()["pending"]["edit"] == 0
+
+
+def test_the_shipped_edit_model_edits_a_part_through_the_api(real_edit_model):
+    """The real edit and model: the job ends in an edit with its meshes, or says why no answer passed."""
+    from csgpt.csg.aligned import bounding_box
+    from csgpt.dataset.canonical import shifted
+
+    # Away from the origin, where the model sees parts: the result comes back in the part's own frame.
+    part = read_script(write_script(shifted(EXAMPLES["boss_plate"]().cells, (50.0, -20.0, 5.0)))).cells
+    body = {"script": write_script(part), "instruction": "remove the boss", "num_candidates": 3, "time_limit": 5}
+    with TestClient(create_app(model="/nonexistent/model", edit_model=real_edit_model)) as client:
+        health = client.get("/api/health").json()
+        assert health["can_edit"] and health["edit_model_loaded"]
+        for seed in range(3):  # a sampled model may miss once; each try is a fresh seed
+            job = wait_job(client, client.post("/api/edit", json={**body, "seed": seed}).json(), timeout=120)
+            assert job["status"] == "done", job["error"]
+            result = job["result"]
+            assert result["kind"] == "edit" and result["instruction"] == "remove the boss"
+            assert result["cells"]["before"] == 2 and result["seconds"] is not None
+            assert result["meshes"]["before"]["box"][0] == pytest.approx(bounding_box(part)[0], abs=0.01)
+            if result["passed"]:
+                break
+            assert result["why_none"] and result["meshes"]["after"] is None and result["downloads"] == []
+    if not result["passed"]:
+        return
+    after = read_script(result["after_script"]).cells
+    removed = {int(name[1:]) - 1 for name in result["removed"]}
+    kept = [cell for i, cell in enumerate(part) if i not in removed]
+    assert list(after[: len(kept)]) == kept  # every cell not removed is kept exactly, in the part's frame
+    assert result["cells"] == {"before": 2, "after": len(after), "added": len(after) - len(kept)}
+    roles = [c["role"] for c in result["meshes"]["after"]["cells"]]
+    assert roles == ["input"] * len(kept) + ["output"] * (len(after) - len(kept))

@@ -172,7 +172,7 @@ def test_a_running_completion_and_an_opening_part_can_be_cancelled(
         assert page.is_hidden("#cancel-open") and page.is_hidden("#error")
         assert page.evaluate("window.csgpt.part").startswith("bracket")  # the open part stays open
         health = page.evaluate("fetch('/api/health').then((r) => r.json())")
-        assert health["pending"] == {"part": 0, "complete": 0}
+        assert health["pending"] == {"part": 0, "complete": 0, "edit": 0}
     assert browser.errors == []
 
 
@@ -205,4 +205,51 @@ def test_the_sampling_fields_start_from_the_servers_settings_and_the_time_limit_
         state = complete_on_page(page, 30_000)
         assert state["errors"] == [] and state["result"]["passed"]
     assert seen == [DecodingConfig(num_candidates=5, time_limit=12.0, seed=3)]
+    assert browser.errors == []
+
+
+def edit_on_page(page, timeout_ms: int) -> dict:
+    """Press Edit and wait for the edit's result or an error; returns both as the page holds them."""
+    errors = page.evaluate("window.csgpt.errors.length")
+    page.click("#edit")
+    page.wait_for_function(
+        "(n) => window.csgpt.edit !== null || window.csgpt.errors.length > n", arg=errors, timeout=timeout_ms
+    )
+    return page.evaluate("({edit: window.csgpt.edit, errors: window.csgpt.errors})")
+
+
+def test_the_shipped_edit_model_edits_a_part_typed_on_the_page_shown_before_and_after(browser, serve, real_edit_model):
+    """End to end: an instruction typed on the page, the real edit and edit model, the part after it shown."""
+    page = browser.page
+    with serve(create_app(model="/nonexistent/model", edit_model=real_edit_model)) as url:
+        open_example(page, url, "boss_plate", 2)
+        assert page.is_disabled("#edit")  # no instruction yet
+        page.fill("#instruction", "remove the boss")
+        page.click("#sampling summary")
+        page.fill("#num-candidates", "3")
+        page.fill("#time-limit", "5")
+        state = None
+        for seed in range(3):  # a sampled model may miss once; each try is a fresh seed
+            page.fill("#seed", str(seed))
+            state = edit_on_page(page, 60_000)
+            assert state["edit"] is not None, state["errors"]
+            if state["edit"]["passed"]:
+                break
+            assert state["edit"]["whyNone"] in page.inner_text("#error-text")  # the page says why none passed
+        page.locator("#edit-result").scroll_into_view_if_needed()
+        page.screenshot(path=artifact("page-edit-after.png"))
+        print(f"screenshot: {artifact('page-edit-after.png')}")
+        edit = state["edit"]
+        assert edit["passed"], page.inner_text("#error-text")
+        assert edit["view"] == "after" and edit["shown"] == edit["cells"]["after"] >= 1
+        assert page.inner_text("#edit-summary").startswith("Removed")
+        assert page.evaluate("window.csgpt.surfaceScreenPoint('S1')") is None  # the edited part is not for picking
+        page.check("input[name=edit-view][value=before]")
+        assert page.evaluate("[window.csgpt.edit.view, window.csgpt.edit.shown]") == ["before", 2]
+        with page.expect_download() as download:
+            page.click("#edit-downloads a:has-text('STEP')")
+        assert download.value.suggested_filename.endswith("-edited.step")
+        page.click("#edit-close")  # back to the part, whose faces can be picked again
+        assert page.is_hidden("#edit-result") and page.evaluate("window.csgpt.edit.view") is None
+        assert page.evaluate("window.csgpt.visibleSurfaces().length") > 0
     assert browser.errors == []

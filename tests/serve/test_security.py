@@ -105,7 +105,7 @@ def test_cross_origin_requests_that_change_state_are_refused(client, headers):
         response = send(headers)
         assert response.status_code == 403, (name, response.text)
         assert "only the page this server serves" in response.json()["error"]
-    assert client.get("/api/health").json()["pending"] == {"part": 0, "complete": 0}
+    assert client.get("/api/health").json()["pending"] == {"part": 0, "complete": 0, "edit": 0}
 
 
 @pytest.mark.parametrize(

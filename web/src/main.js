@@ -1,4 +1,4 @@
-// The page of `csgpt serve`: open a part, pick the surfaces to build on, complete it, download it.
+// The page of `csgpt serve`: open a part, pick the surfaces to build on, complete it (or edit it), download it.
 
 import "./main.css";
 import { ApiError, Cancelled, cancelJob, request, waitForJob } from "./api.js";
@@ -15,6 +15,10 @@ const state = {
   loading: false, // a part is being opened
   completeJob: null, // the id of the completion job running, to cancel it
   openJob: null, // the id of the job opening a part, to cancel it
+  edit: null, // the last edit's result
+  editing: false, // an edit is running
+  editJob: null, // the id of the edit job running, to cancel it
+  canEdit: false, // the server has an edit model
 };
 
 const CHECK_NAMES = {
@@ -48,17 +52,20 @@ $("error-close").addEventListener("click", clearError);
 
 // Progress of a job: its stage, its place in the queue, the time it has taken.
 
-function showProgress(job) {
-  $("progress").hidden = false;
-  const fill = $("progress").querySelector(".fill");
+const COMPLETE_PROGRESS = { box: "progress", stage: "stage", cancel: "cancel" };
+const EDIT_PROGRESS = { box: "edit-progress", stage: "edit-stage", cancel: "edit-cancel" };
+
+function showProgress(ids, job) {
+  $(ids.box).hidden = false;
+  const fill = $(ids.box).querySelector(".fill");
   const known = typeof job.fraction === "number" && job.status === "running";
   fill.classList.toggle("known", known);
   fill.style.width = known ? `${Math.round(100 * job.fraction)}%` : "";
-  // A running completion's stage says its candidates, the cells they hold and the seconds left;
+  // A running completion's (or edit's) stage says what it does and the seconds left;
   // its fraction is the share of its time limit spent.
   const waiting = job.status === "queued" && job.position > 0 ? `${job.position} ahead in the queue; ` : "";
-  $("stage").textContent = `${waiting}${job.stage} (${job.seconds.toFixed(0)} s)`;
-  $("cancel").disabled = job.stage === "cancelling";
+  $(ids.stage).textContent = `${waiting}${job.stage} (${job.seconds.toFixed(0)} s)`;
+  $(ids.cancel).disabled = job.stage === "cancelling";
 }
 
 // Cancelling: the server drops a queued job at once and stops a running one at its next stage.
@@ -76,9 +83,10 @@ async function cancel(id, button) {
 
 $("cancel").addEventListener("click", () => cancel(state.completeJob, $("cancel")));
 $("cancel-open").addEventListener("click", () => cancel(state.openJob, $("cancel-open")));
+$("edit-cancel").addEventListener("click", () => cancel(state.editJob, $("edit-cancel")));
 
-function hideProgress() {
-  $("progress").hidden = true;
+function hideProgress(ids) {
+  $(ids.box).hidden = true;
 }
 
 // Opening parts.
@@ -125,6 +133,7 @@ function setPart(part) {
   state.result = null;
   state.resultJob = null;
   $("result").hidden = true;
+  clearEditResult();
   $("empty").hidden = true;
   viewer.showPart(part.mesh);
   state.picked = [];
@@ -235,6 +244,7 @@ $("complete").addEventListener("click", async () => {
   window.csgpt.result = null;
   updateControls();
   viewer.clearCompletion();
+  clearEditResult();
   $("result").hidden = true;
   let cancelled = false;
   $("complete-note").textContent = "";
@@ -254,7 +264,7 @@ $("complete").addEventListener("click", async () => {
     });
     state.completeJob = job.id;
     $("cancel").disabled = false;
-    const result = await waitForJob(job, showProgress);
+    const result = await waitForJob(job, (j) => showProgress(COMPLETE_PROGRESS, j));
     state.result = result;
     state.resultJob = job.id;
     showResult(result, job.id);
@@ -266,7 +276,7 @@ $("complete").addEventListener("click", async () => {
       showError(error);
     }
   } finally {
-    hideProgress();
+    hideProgress(COMPLETE_PROGRESS);
     state.busy = false;
     state.completeJob = null;
     updateControls();
@@ -299,13 +309,7 @@ function showResult(result, jobId) {
   }
   const downloads = $("downloads");
   downloads.replaceChildren();
-  for (const fmt of result.downloads) {
-    const a = document.createElement("a");
-    a.href = `/api/jobs/${jobId}/download/${fmt}`;
-    a.download = "";
-    a.textContent = { script: "script (.py)", step: "STEP", stl: "STL" }[fmt] || fmt;
-    downloads.append(a);
-  }
+  showDownloads(downloads, result.downloads, jobId);
   const list = $("candidates");
   list.replaceChildren();
   for (const c of result.candidates) {
@@ -326,14 +330,166 @@ function showResult(result, jobId) {
   };
 }
 
+function showDownloads(element, formats, jobId) {
+  element.replaceChildren();
+  for (const fmt of formats) {
+    const a = document.createElement("a");
+    a.href = `/api/jobs/${jobId}/download/${fmt}`;
+    a.download = "";
+    a.textContent = { script: "script (.py)", step: "STEP", stl: "STL" }[fmt] || fmt;
+    element.append(a);
+  }
+}
+
 $("show-completion").addEventListener("change", () => viewer.setCompletionVisible($("show-completion").checked));
 
+// Editing the whole part by an instruction: the part before and after are shown in turn.
+
+$("edit").addEventListener("click", () => runEdit());
+$("instruction").addEventListener("input", () => updateControls());
+$("instruction").addEventListener("keydown", (event) => {
+  if (event.key === "Enter") runEdit();
+});
+
+async function runEdit() {
+  const instruction = $("instruction").value.trim();
+  if (state.editing || state.busy || state.loading || !state.part || !state.canEdit || !instruction) return;
+  clearError();
+  state.editing = true;
+  window.csgpt.edit = null;
+  updateControls();
+  viewer.clearCompletion();
+  $("result").hidden = true;
+  state.result = null;
+  clearEditResult();
+  let cancelled = false;
+  $("edit-note").textContent = "";
+  try {
+    const job = await request("/api/edit", {
+      json: {
+        script: state.part.script,
+        instruction,
+        name: state.part.name,
+        num_candidates: numberOf("num-candidates"),
+        max_new_tokens: numberOf("max-new-tokens"),
+        temperature: numberOf("temperature"),
+        seed: numberOf("seed"),
+        time_limit: numberOf("time-limit"),
+      },
+    });
+    state.editJob = job.id;
+    $("edit-cancel").disabled = false;
+    const result = await waitForJob(job, (j) => showProgress(EDIT_PROGRESS, j));
+    showEditResult(result, job.id);
+  } catch (error) {
+    if (error instanceof Cancelled) {
+      cancelled = true;
+      window.csgpt.cancelled += 1;
+    } else {
+      showError(error);
+    }
+  } finally {
+    hideProgress(EDIT_PROGRESS);
+    state.editing = false;
+    state.editJob = null;
+    updateControls();
+    if (cancelled) $("edit-note").textContent = "The edit was cancelled.";
+  }
+}
+
+function cellsWord(n) {
+  return n === 1 ? "1 cell" : `${n} cells`;
+}
+
+function showEditResult(result, jobId) {
+  state.edit = result;
+  $("edit-result").hidden = false;
+  const passing = result.candidates.filter((c) => c.passed).length;
+  const answers = `${passing} of ${result.candidates.length} answers passed every check`;
+  const late = result.timed_out ? ` The time limit stopped the search after ${result.seconds} s.` : "";
+  if (result.passed) {
+    const removed = result.removed.length ? `Removed ${result.removed.join(" ")}` : "Removed nothing";
+    const added = result.cells.added ? `added ${cellsWord(result.cells.added)} (in colour)` : "added nothing";
+    $("edit-summary").textContent =
+      `${removed}, ${added}: ${cellsWord(result.cells.before)} before, ${cellsWord(result.cells.after)} after; ${answers}.${late}`;
+  } else {
+    $("edit-summary").textContent = "No edit passed the checks; try other words, more candidates or more time.";
+    showError(new ApiError(result.why_none));
+  }
+  showDownloads($("edit-downloads"), result.downloads, jobId);
+  const list = $("edit-candidates");
+  list.replaceChildren();
+  for (const c of result.candidates) {
+    const li = document.createElement("li");
+    const verdict = c.passed ? "passed" : c.problems.join("; ");
+    li.textContent = `log-prob ${c.log_prob.toFixed(1)}, ${c.removes}: ${verdict}`;
+    list.append(li);
+  }
+  $("edit-script").textContent = result.after_script || "";
+  for (const id of ["edit-views", "use-edit", "edit-close", "edit-script-details"]) $(id).hidden = !result.passed;
+  window.csgpt.edit = {
+    passed: result.passed,
+    whyNone: result.why_none,
+    removed: result.removed,
+    cells: result.cells,
+    view: null,
+    shown: 0,
+  };
+  if (result.passed) {
+    document.querySelector("input[name=edit-view][value=after]").checked = true;
+    showEditView("after", { frame: true });
+  }
+}
+
+/** Show the edited part before or after the edit in place of the open part; framed on both at first. */
+function showEditView(view, { frame = false } = {}) {
+  const { before, after } = state.edit.meshes;
+  const box = frame
+    ? [0, 1].map((k) => [0, 1, 2].map((i) => (k ? Math.max : Math.min)(before.box[k][i], after.box[k][i])))
+    : null;
+  viewer.showEdit(view === "after" ? after : before, box);
+  const added = state.edit.cells.added ? " (added cells in colour)" : "";
+  $("view-label").textContent = view === "after" ? `after the edit${added}` : "before the edit";
+  $("view-label").hidden = false;
+  window.csgpt.edit.view = view;
+  window.csgpt.edit.shown = viewer.edited.children.length;
+}
+
+for (const radio of document.querySelectorAll("input[name=edit-view]")) {
+  radio.addEventListener("change", () => {
+    if (radio.checked && state.edit && state.edit.passed) showEditView(radio.value);
+  });
+}
+
+/** Hide the last edit, and show the open part again. */
+function clearEditResult() {
+  state.edit = null;
+  $("edit-result").hidden = true;
+  $("view-label").hidden = true;
+  viewer.clearEdit();
+  if (window.csgpt && window.csgpt.edit) window.csgpt.edit.view = null;
+}
+
+$("edit-close").addEventListener("click", () => clearEditResult());
+
+$("use-edit").addEventListener("click", () => {
+  if (!state.edit || !state.edit.after_script) return;
+  const name = `${state.part.name} edited`;
+  openPart(() => request("/api/parts/script", { json: { text: state.edit.after_script, name } }), { fresh: true });
+});
+
 function updateControls() {
-  $("complete").disabled = state.busy || state.loading || !state.part || state.picked.length === 0;
+  const working = state.busy || state.editing;
+  $("complete").disabled = working || state.loading || !state.part || state.picked.length === 0;
   $("complete").textContent = state.busy ? "Completing..." : "Complete";
-  $("open-example").disabled = state.loading || state.busy;
-  $("upload").disabled = state.loading || state.busy;
-  $("use-result").disabled = state.loading || state.busy;
+  const instruction = $("instruction").value.trim();
+  $("edit").disabled = working || state.loading || !state.part || !state.canEdit || !instruction;
+  $("edit").textContent = state.editing ? "Editing..." : "Edit";
+  $("instruction").disabled = !state.canEdit;
+  $("open-example").disabled = state.loading || working;
+  $("upload").disabled = state.loading || working;
+  $("use-result").disabled = state.loading || working;
+  $("use-edit").disabled = state.loading || working;
 }
 
 // Start: the examples, and what the model accepts.
@@ -361,6 +517,10 @@ async function start() {
       $("text").disabled = true;
       $("text").placeholder = "this model was trained without texts";
     }
+    state.canEdit = health.can_edit === true;
+    if (!state.canEdit) $("instruction").placeholder = "no edit model: start csgpt serve with --edit-model DIR";
+    if (settings.limits.instruction) $("instruction").maxLength = settings.limits.instruction;
+    updateControls();
   } catch (error) {
     showError(error);
   }
@@ -384,6 +544,7 @@ window.csgpt = {
   ready: false,
   part: null,
   result: null,
+  edit: null, // the last edit: passed, why none passed, removed, cells, and the view shown (before, after)
   errors: [],
   cancelled: 0, // jobs cancelled from the page
   settings: null, // the decoding settings the server sent

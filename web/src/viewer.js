@@ -1,4 +1,5 @@
 // The 3D view: a part's cells as meshes, orbit controls, and picking surfaces by clicking faces.
+// An edit's part before or after is shown in place of the part (and cannot be picked from).
 //
 // The server sends each cell as triangles with, for each triangle, the index of the surface of the
 // script it lies on (see csgpt/serve/mesh.py). The parts count in mm with z up; so does the scene.
@@ -44,7 +45,10 @@ export class Viewer {
     this.raycaster = new THREE.Raycaster();
     this.input = new THREE.Group(); // cells of the input: grey, pickable
     this.output = new THREE.Group(); // cells of a completion: in colour
-    this.scene.add(this.input, this.output);
+    this.part = new THREE.Group(); // the open part and its completion
+    this.part.add(this.input, this.output);
+    this.edited = new THREE.Group(); // an edit's part, before or after, shown instead of the part
+    this.scene.add(this.part, this.edited);
     this.surfaces = []; // the surface table of the part: [{name, kind, label, shown}]
     this.picked = new Set();
     this.hovered = null;
@@ -149,6 +153,26 @@ export class Viewer {
     this.recolor();
   }
 
+  /**
+   * Show an edit's part (a mesh payload: kept cells grey, added ones in colour) instead of the open
+   * part; frames `box` ([lo, hi]) from where the camera looks, when given.
+   */
+  showEdit(mesh, box = null) {
+    this.clearGroup(this.edited);
+    for (const cell of mesh.cells) this.edited.add(this.cellObject(cell));
+    this.part.visible = false;
+    this.setHovered(null, 0, 0);
+    if (box) this.frame(box, { keepDirection: true });
+    this.render();
+  }
+
+  /** Back to the open part. */
+  clearEdit() {
+    this.clearGroup(this.edited);
+    this.part.visible = true;
+    this.render();
+  }
+
   /** Frame a box ([lo, hi] in mm): from the default direction, or from where the camera looks now. */
   frame(box, { keepDirection = false } = {}) {
     const lo = new THREE.Vector3(...box[0]);
@@ -201,6 +225,7 @@ export class Viewer {
       ((clientX - rect.left) / rect.width) * 2 - 1,
       -((clientY - rect.top) / rect.height) * 2 + 1,
     );
+    if (!this.part.visible) return null; // an edit's part is only to look at
     this.raycaster.setFromCamera(ndc, this.camera);
     const targets = this.output.visible ? [this.input, this.output] : [this.input];
     const hits = this.raycaster.intersectObjects(targets, true);

@@ -1,8 +1,9 @@
 """The routes of the server's API (listed in :mod:`csgpt.serve.app`), and the JSON they answer.
 
-:class:`Api` holds what every route works with (the job queue, the completer and the options);
-each route is one of its methods, registered by :meth:`Api.add_routes`. Parts are opened and
-completions run as jobs of the queue, so a route only checks the request and submits its work.
+:class:`Api` holds what every route works with (the job queue, the completer, the editor and the
+options); each route is one of its methods, registered by :meth:`Api.add_routes`. Parts are
+opened, and completions and edits run, as jobs of the queue, so a route only checks the request
+and submits its work.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from csgpt.script.reuse import undefined_names
 from csgpt.serve import page
 from csgpt.serve.completion import Completer, CompletionOutcome
 from csgpt.serve.downloads import FORMATS, write_download
+from csgpt.serve.editing import Editor, EditOutcome
 from csgpt.serve.jobs import Job, JobQueue, Report
 from csgpt.serve.mesh import mesh_payload
 from csgpt.serve.options import ServeOptions
@@ -40,14 +42,17 @@ from csgpt.serve.parts import (
     step_part,
 )
 
-__all__ = ["Api", "CompleteRequest", "ExampleRequest", "ScriptRequest", "error_response"]
+__all__ = ["Api", "CompleteRequest", "EditRequest", "ExampleRequest", "ScriptRequest", "error_response"]
 
 JOB_ID = re.compile(r"[0-9a-f]{24}")
 MAX_TEXT = 300
+MAX_INSTRUCTION = 300
 MAX_REUSE = 64
 MAX_NAME_SHOWN = 20
 """The most characters of a name that an error message repeats."""
 NO_JOB = "no such job: it never was, or its result was dropped to make room"
+DOWNLOADABLE = {"completion": ("full_script", "completed"), "edit": ("after_script", "edited")}
+"""For each kind of result that can be downloaded: the key of its part's script, and the file name's ending."""
 
 
 class ExampleRequest(BaseModel):
@@ -60,16 +65,27 @@ class ScriptRequest(BaseModel):
     name: str | None = Field(default=None, max_length=200, description="what to call it")
 
 
-class CompleteRequest(BaseModel):
-    script: str = Field(description="the input part's script")
-    reuse: list[str] = Field(default_factory=list, max_length=MAX_REUSE, description="surfaces to reuse, S<n>")
-    text: str | None = Field(default=None, max_length=MAX_TEXT, description="what to add, in words")
-    name: str | None = Field(default=None, max_length=200, description="the part's name, for downloads")
+class DecodingRequest(BaseModel):
+    """The decoding settings a completion or an edit request may ask for (the server's own where left out)."""
+
     num_candidates: int | None = Field(default=None, ge=1)
     max_new_tokens: int | None = Field(default=None, ge=1)
     temperature: float | None = Field(default=None, gt=0.0, le=5.0)
     seed: int | None = Field(default=None, ge=0, lt=2**32)
     time_limit: float | None = Field(default=None, gt=0.0, description="seconds the search may take")
+
+
+class CompleteRequest(DecodingRequest):
+    script: str = Field(description="the input part's script")
+    reuse: list[str] = Field(default_factory=list, max_length=MAX_REUSE, description="surfaces to reuse, S<n>")
+    text: str | None = Field(default=None, max_length=MAX_TEXT, description="what to add, in words")
+    name: str | None = Field(default=None, max_length=200, description="the part's name, for downloads")
+
+
+class EditRequest(DecodingRequest):
+    script: str = Field(description="the part's script")
+    instruction: str = Field(max_length=MAX_INSTRUCTION, description="what to change, in words, on one line")
+    name: str | None = Field(default=None, max_length=200, description="the part's name, for downloads")
 
 
 def error_response(status: int, message: str) -> JSONResponse:
@@ -116,11 +132,39 @@ def _completion_result(outcome: CompletionOutcome, name: str, reuse: list[str], 
     return result
 
 
-class Api:
-    """The API's routes over one job queue, completer and set of options."""
+def _edit_result(outcome: EditOutcome, part: LoadedPart, name: str) -> dict[str, Any]:
+    before = part.script.cells
+    after = outcome.after
+    result: dict[str, Any] = {
+        "kind": "edit",
+        "name": name,
+        "instruction": outcome.instruction,
+        "passed": outcome.passed,
+        "why_none": outcome.why_none,
+        "removed": list(outcome.removed),
+        "cells": {"before": len(before), "after": len(after.cells) if after else None, "added": outcome.added},
+        "candidates": list(outcome.candidates),
+        "model": outcome.model,
+        "timed_out": outcome.timed_out,
+        "seconds": outcome.seconds,
+        "after_script": outcome.after_script,
+        "meshes": {
+            "before": mesh_payload(before, part.script.names, len(before), [INPUT_COLOR] * len(before)),
+            "after": None,
+        },
+        "downloads": list(FORMATS) if outcome.passed else [],
+    }
+    if after is not None:
+        colors = [INPUT_COLOR] * outcome.kept + [OUTPUT_COLORS[k % len(OUTPUT_COLORS)] for k in range(outcome.added)]
+        result["meshes"]["after"] = mesh_payload(after.cells, after.names, outcome.kept, colors)
+    return result
 
-    def __init__(self, completer: Completer, jobs: JobQueue, options: ServeOptions) -> None:
-        self.completer, self.jobs, self.options = completer, jobs, options
+
+class Api:
+    """The API's routes over one job queue, completer, editor and set of options."""
+
+    def __init__(self, completer: Completer, editor: Editor, jobs: JobQueue, options: ServeOptions) -> None:
+        self.completer, self.editor, self.jobs, self.options = completer, editor, jobs, options
 
     def add_routes(self, app: FastAPI) -> None:
         """Register every route of the API on ``app``, in the order the app's docstring lists them."""
@@ -131,6 +175,7 @@ class Api:
         app.add_api_route("/api/parts/script", self.open_script, methods=["POST"], status_code=202)
         app.add_api_route("/api/parts/upload", self.upload, methods=["POST"], status_code=202)
         app.add_api_route("/api/complete", self.complete, methods=["POST"], status_code=202)
+        app.add_api_route("/api/edit", self.edit, methods=["POST"], status_code=202)
         app.add_api_route("/api/jobs/{job_id}", self.job_status, methods=["GET"])
         app.add_api_route("/api/jobs/{job_id}/cancel", self.cancel, methods=["POST"])
         app.add_api_route("/api/jobs/{job_id}/download/{fmt}", self.download, methods=["GET"])
@@ -156,7 +201,10 @@ class Api:
             "model": self.completer.source,
             "model_loaded": self.completer.loaded,
             "accepts_text": accepts_text,
-            "pending": {"part": self.jobs.pending("part"), "complete": self.jobs.pending("complete")},
+            "edit_model": self.editor.source,
+            "edit_model_loaded": self.editor.loaded,
+            "can_edit": self.editor.available,
+            "pending": {lane: self.jobs.pending(lane) for lane in ("part", "complete", "edit")},
         }
 
     def settings(self) -> dict[str, Any]:
@@ -172,7 +220,9 @@ class Api:
                 "time_limit": options.max_time_limit,
                 "text": MAX_TEXT,
                 "reuse": MAX_REUSE,
+                "instruction": MAX_INSTRUCTION,
             },
+            "can_edit": self.editor.available,
         }
 
     def list_examples(self) -> list[dict[str, object]]:
@@ -224,6 +274,23 @@ class Api:
 
         return self._submit("complete", work)
 
+    def edit(self, request: EditRequest) -> JSONResponse:
+        editor = self.editor
+        if not editor.available:
+            return error_response(503, editor.unavailable())
+        _check_script_size(request.script, self.options.limits)
+        part = script_part(request.script, "<input>")
+        instruction = _check_instruction(request.instruction)
+        settings = _settings(request, self.options)
+        name = display_name(request.name, "part")
+
+        def work(report: Report) -> dict[str, Any]:
+            outcome = editor.edit(part.text, instruction, settings, report)
+            report("meshing the part before and after", None)
+            return _edit_result(outcome, part, name)
+
+        return self._submit("edit", work)
+
     def job_status(self, job_id: str) -> JSONResponse:
         job = self._job(job_id)
         if job is None:
@@ -241,14 +308,15 @@ class Api:
             return error_response(404, f"no download format {fmt!r}; use one of {', '.join(FORMATS)}")
         job = self._job(job_id)
         result = job.result if job is not None else None
-        if result is None or result.get("kind") != "completion" or not result["passed"]:
+        if result is None or result.get("kind") not in DOWNLOADABLE or not result["passed"]:
             return error_response(
-                404, "no completed part for that job: it is not done, found no completion, or was dropped"
+                404, "no completed or edited part for that job: it is not done, found none that passed, or was dropped"
             )
-        script = result["full_script"]
-        cells = read_script(script, "<completed part>").cells
+        key, ending = DOWNLOADABLE[result["kind"]]
+        script = result[key]
+        cells = read_script(script, f"<{ending} part>").cells
         stem = re.sub(r"[^A-Za-z0-9.-]+", "_", result["name"]).strip("_.") or "part"
-        file = write_download(fmt, f"{stem}-completed", script, cells)
+        file = write_download(fmt, f"{stem}-{ending}", script, cells)
         return FileResponse(
             file.path, media_type=file.media_type, filename=file.filename, background=BackgroundTask(file.remove)
         )
@@ -292,7 +360,19 @@ def _check_text(text: str | None) -> str | None:
     return one_line or None
 
 
-def _settings(request: CompleteRequest, options: ServeOptions) -> DecodingConfig:
+def _check_instruction(instruction: str) -> str:
+    """The instruction without the spaces around it; a blank or multi-line one is refused."""
+    one = instruction.strip()
+    if not one:
+        raise CsgptError(
+            "bad request: the instruction is blank: say what to change, e.g. 'make the plate 3 mm thicker'"
+        )
+    if "\n" in one or "\r" in one:
+        raise CsgptError("bad request: the instruction must be one line")
+    return one
+
+
+def _settings(request: DecodingRequest, options: ServeOptions) -> DecodingConfig:
     """The request's decoding settings: the server's, with what the request asks for; every problem at once."""
     asked = {
         name: getattr(request, name)

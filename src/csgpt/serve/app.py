@@ -1,9 +1,9 @@
-"""The web app of ``csgpt serve``: open a part, pick surfaces, complete it, download the result.
+"""The web app of ``csgpt serve``: open a part, pick surfaces, complete it (or edit it), download the result.
 
 The API, all JSON unless a file is downloaded:
 
 * ``GET /api/health``: whether the server is up, the model loaded, whether a request may carry a
-  text, and how many jobs wait;
+  text, whether there is an edit model (``can_edit``), and how many jobs wait;
 * ``GET /api/settings``: the decoding settings a completion gets unless it asks for others, their
   help, and the most a request may ask for (the page's fields start from these);
 * ``GET /api/examples``: the bundled example parts;
@@ -13,9 +13,15 @@ The API, all JSON unless a file is downloaded:
 * ``POST /api/complete`` ``{"script", "reuse", "text", ...}``: complete a part within its time
   limit; 202 with a job whose stage says the candidates, their cells and the seconds left, and
   whose result is the completion, its checks and the meshes of input and completion;
+* ``POST /api/edit`` ``{"script", "instruction", ...}``: change a whole part by an instruction
+  (:func:`csgpt.edit.edit`) within its time limit; 202 with a job whose stage says what the search
+  does and the seconds left, and whose result is the edit (the cells removed, the part after it
+  as a script in the part's own frame) and the meshes of the part before and after; 503 when the
+  server has no edit model;
 * ``GET /api/jobs/{id}``: a job's status, stage and place in the queue, and its result when done;
 * ``POST /api/jobs/{id}/cancel``: cancel a job (at once when queued, at its next stage when running);
-* ``GET /api/jobs/{id}/download/{script|step|stl}``: the completed part (input and completion) as a file.
+* ``GET /api/jobs/{id}/download/{script|step|stl}``: the completed part (input and completion), or
+  the edited part, as a file.
 
 Bad input is answered 4xx with ``{"error": message}`` (a script the reader refuses: 422 with the
 reader's message and place; a part with an unbounded or empty cell, or overlapping cells: 422
@@ -23,8 +29,8 @@ saying which); a job that fails keeps its error for the page to show. The server
 to loopback names and the address it listens on, refuses cross-origin requests that change
 anything, and sends the usual security headers (:mod:`csgpt.serve.security`); ``/docs`` and
 ``/openapi.json`` are off unless :attr:`ServeOptions.api_docs` turns them on. Parts are
-opened in one lane of worker threads and completions run in another (:mod:`csgpt.serve.jobs`),
-so the event loop only ever waits on the network.
+opened in one lane of worker threads, completions run in another and edits in a third
+(:mod:`csgpt.serve.jobs`), so the event loop only ever waits on the network.
 """
 
 from __future__ import annotations
@@ -44,6 +50,7 @@ from csgpt.serve import page
 from csgpt.serve.api import Api, error_response
 from csgpt.serve.body_limit import BodyLimit
 from csgpt.serve.completion import Completer
+from csgpt.serve.editing import Editor
 from csgpt.serve.jobs import JobQueue, QueueFull
 from csgpt.serve.options import ServeOptions
 from csgpt.serve.security import Door
@@ -51,8 +58,12 @@ from csgpt.serve.security import Door
 __all__ = ["ServeOptions", "create_app"]
 
 
-def create_app(model: object | str | Path | None = None, options: ServeOptions | None = None) -> FastAPI:
-    """The app, with its own job queue and model.
+def create_app(
+    model: object | str | Path | None = None,
+    options: ServeOptions | None = None,
+    edit_model: object | str | Path | None = None,
+) -> FastAPI:
+    """The app, with its own job queue and models.
 
     Args:
         model: a model from :func:`csgpt.complete.load_model`, the folder of one, the shipped
@@ -60,16 +71,21 @@ def create_app(model: object | str | Path | None = None, options: ServeOptions |
             folder or the shipped models load on the first completion. With the shipped models a
             request with a text is completed by the text model, one without by the no-text model.
         options: limits and defaults (:class:`ServeOptions`).
+        edit_model: the model that edits parts by an instruction: loaded (as :meth:`Editor.load`
+            returns it), its folder, or ``None`` for the one that ships
+            (:func:`csgpt.edit.default_edit_model_dir`); a folder loads on the first edit. Without
+            one, edit requests are answered 503 saying how to give one.
     """
     options = options or ServeOptions()
-    completer = Completer(model)
+    completer, editor = Completer(model), Editor(edit_model)
     # Two part workers, so that a slow STEP conversion (in a process of its own) does not hold up the examples.
-    jobs = JobQueue({"part": 2, "complete": 1}, keep=options.keep_jobs, max_pending=options.max_pending)
+    lanes = {"part": 2, "complete": 1, "edit": 1}
+    jobs = JobQueue(lanes, keep=options.keep_jobs, max_pending=options.max_pending)
     app = _new_app(jobs, options.api_docs)
-    app.state.jobs, app.state.completer, app.state.options = jobs, completer, options
+    app.state.jobs, app.state.completer, app.state.editor, app.state.options = jobs, completer, editor, options
     _add_error_handlers(app)
     _add_page_routes(app)
-    Api(completer, jobs, options).add_routes(app)
+    Api(completer, editor, jobs, options).add_routes(app)
     app.add_middleware(BodyLimit, max_bytes=options.limits.step_bytes + 65_536)
     app.add_middleware(Door, hosts=options.hosts)  # outermost: a refused request is never read
     return app
