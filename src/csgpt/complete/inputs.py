@@ -134,7 +134,7 @@ def cells_around(script: Script, reuse: Sequence[Surface], count: int, what: str
         touching[i].add(j)
         touching[j].add(i)
     first = min(seeds)
-    queue, kept, seen = [(0, 0, first)], [], {first}
+    queue, kept, seen = [(0, 0, first)], list[int](), {first}
     while queue and len(kept) < count:
         _, depth, i = heapq.heappop(queue)
         kept.append(i)

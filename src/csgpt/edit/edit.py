@@ -277,7 +277,10 @@ def _remove_lines(
 
     A line's sample counts as finished when the model would more likely end its answer after it than not.
     """
-    say(Progress("choosing the cells to remove", seconds_left=deadline.left, time_limit=deadline.seconds))
+    def tick() -> None:
+        say(Progress("choosing the cells to remove", seconds_left=deadline.left, time_limit=deadline.seconds))
+
+    tick()
     grammar = loaded.compiler.compile_grammar(_remove_grammar(cells))
     samples = sample_completions(
         loaded,
@@ -288,6 +291,7 @@ def _remove_lines(
         seed=decoding.seed,
         grammar=grammar,
         deadline=deadline,
+        tick=tick,
     )
     counts: dict[str, int] = {}
     first: dict[str, Sample] = {}
