@@ -41,7 +41,11 @@ def test_a_shipped_tokenizer_splits_text_as_the_tokenizer_code_does(kind):
 
 
 def test_the_shipped_models_fit_the_size_budget():
-    total = sum(p.stat().st_size for kind in KINDS.values() for p in default_model_dir(kind).iterdir())
+    from csgpt.edit import default_edit_model_dir
+
+    folders = [default_model_dir(kind) for kind in KINDS.values()] + [default_edit_model_dir()]
+    assert all(f.is_dir() for f in folders)
+    total = sum(p.stat().st_size for folder in folders for p in folder.iterdir())
     assert total < 30e6
 
 

@@ -24,6 +24,7 @@ def test_the_target_answer_passes_and_scores_exact():
 def test_unsound_answers_fail_the_checks():
     cases = {
         "# remove: none\n": "changes",
+        "# remove: C2\nC3 = openmc.Cell(region=-S7 & +S6 & -S8)\n": "changes",  # the boss again, as it was
         "# remove: C1 C2\n": "cells_valid",  # nothing left
         "# remove: C1\n": None,  # a boss alone is a valid part: it passes, and the score shows the damage
         "# remove: C2\nS9 = openmc.ZCylinder(x0=5.0, y0=5.0, r=3.0)\nC3 = openmc.Cell(region=-S9 & +S5 & -S8)\n": (

@@ -24,8 +24,9 @@ from csgpt.script.edits import EditAnswer, read_edit_answer
 __all__ = ["EDIT_CHECKS", "EditScore", "EditVerdict", "judge_edit", "score_edit"]
 
 EDIT_CHECKS = ("parses", "changes", "cells_valid", "overlap_free", "connected")
-"""The checks of an edit's answer, in order: it reads; it removes or adds a cell; the cells after
-it are bounded and non-empty; none overlap; they are one piece."""
+"""The checks of an edit's answer, in order: it reads; the part after it is not the part before it
+(cells compared by value); the cells after it are bounded and non-empty; none overlap; they are
+one piece."""
 
 
 @dataclass(frozen=True)
@@ -49,10 +50,11 @@ def judge_edit(text: str, part: Script) -> EditVerdict:
         answer = read_edit_answer(text, part)
     except ScriptError as e:
         return EditVerdict(None, {"parses": False}, (f"it does not read: {e.reason}",))
-    checks = {"parses": True, "changes": bool(answer.removed or answer.added.cells)}
-    if not checks["changes"]:
-        return EditVerdict(answer, checks, ("it removes nothing and adds nothing",))
     cells = answer.cells
+    checks = {"parses": True, "changes": sorted(map(cell_key, cells)) != sorted(map(cell_key, part.cells))}
+    if not checks["changes"]:
+        why = "it adds back the cells it removes" if answer.removed else "it removes nothing and adds nothing"
+        return EditVerdict(answer, checks, (why,))
     if not cells:
         return EditVerdict(answer, {**checks, "cells_valid": False}, ("it removes every cell",))
     try:

@@ -59,12 +59,16 @@ class EditCandidate:
         log_prob: the model's log-probability of it.
         verdict: the checks' findings.
         stopped: why it stopped unfinished, when it did (it then fails).
+        line_log_prob: that of its remove line (and, for an answer of the line alone, of its end).
+        tokens: the tokens of what it adds after the line.
     """
 
     text: str
     log_prob: float
     verdict: EditVerdict
     stopped: str | None = None
+    line_log_prob: float = 0.0
+    tokens: int = 0
 
     @property
     def passed(self) -> bool:
@@ -141,7 +145,7 @@ class EditResult:
             return ""
         if not self.candidates:
             return "no answer was written before the time limit; give more time (--time-limit)"
-        first = next(iter(self.candidates))
+        first = max(self.candidates, key=lambda c: c.log_prob)
         why = first.stopped or "; ".join(first.verdict.problems) or "it failed the checks"
         late = "the time limit was reached; " if self.timed_out else ""
         return f"{late}none of the {len(self.candidates)} answers passed, the most likely because {why}"
@@ -193,7 +197,7 @@ def edit(
     with decoding_threads(decoding.threads):
         candidates = _search(loaded, prompt, before, decoding, limits, deadline, say)
     passed = [c for c in candidates if c.passed]
-    best = max(passed, key=lambda c: c.log_prob) if passed else None
+    best = max(passed, key=_preference) if passed else None
     return EditResult(
         instruction.strip(),
         before,
@@ -205,6 +209,17 @@ def edit(
         deadline.expired,
         {"model": str(loaded.folder), **decoding.to_dict()},
     )
+
+
+def _preference(candidate: EditCandidate) -> tuple[float, float]:
+    """How the answers that passed are ranked: the most likely remove line first, then the most likely cells per token.
+
+    The remove line is the edit's decision (which cells the instruction names); ranked by the whole
+    answer's probability instead, an answer that adds one cell beats one that rebuilds the part as
+    asked, only because it is shorter.
+    """
+    added = candidate.log_prob - candidate.line_log_prob
+    return candidate.line_log_prob, added / max(1, candidate.tokens)
 
 
 def _remove_grammar(cells: int) -> str:
@@ -237,8 +252,10 @@ def _search(
     for head, sample, count in lines:
         if deadline.expired:
             break
+        line_log_prob = sum(sample.log_probs)
         if sample.finished:  # the model ends its answer after the remove line
-            candidates.append(EditCandidate(head, sample.log_prob, judge_edit(head, before)))
+            lp = sample.log_prob
+            candidates.append(EditCandidate(head, lp, judge_edit(head, before), line_log_prob=lp))
             continue
         kept = kept_context(before, read_remove_line(head, len(before.cells)))
         say(Progress(f"adding cells after '{head.strip()}'", seconds_left=deadline.left, time_limit=deadline.seconds))
@@ -258,10 +275,10 @@ def _search(
         )
         for g in grown:
             text = head + g.sample.text
-            log_prob = sum(sample.log_probs) + g.sample.log_prob
             stopped = None if g.whole else g.gave_up
             verdict = judge_edit(text, before) if stopped is None else EditVerdict(None, {"parses": False})
-            candidates.append(EditCandidate(text, log_prob, verdict, stopped))
+            log_prob = line_log_prob + g.sample.log_prob
+            candidates.append(EditCandidate(text, log_prob, verdict, stopped, line_log_prob, g.sample.tokens))
     return candidates
 
 
@@ -277,6 +294,7 @@ def _remove_lines(
 
     A line's sample counts as finished when the model would more likely end its answer after it than not.
     """
+
     def tick() -> None:
         say(Progress("choosing the cells to remove", seconds_left=deadline.left, time_limit=deadline.seconds))
 
@@ -303,6 +321,19 @@ def _remove_lines(
     lines = []
     for text in sorted(counts, key=lambda t: -sum(first[t].log_probs)):
         s = first[text]
-        ends = s.end_log_prob > math.log(0.5)
-        lines.append((text, Sample(s.ids, s.pieces, s.log_probs, s.end_log_prob, ends), counts[text]))
+        end = _end_log_prob(loaded, [*prompt_ids, *s.ids])
+        lines.append((text, Sample(s.ids, s.pieces, s.log_probs, end, end > math.log(0.5)), counts[text]))
     return lines
+
+
+def _end_log_prob(loaded: LoadedModel, ids: Sequence[int]) -> float:
+    """The model's log-probability that its answer ends after ``ids``.
+
+    The sampling's own figure for the end marker is no use here: the remove line's grammar allows
+    nothing else after the line, so the end there is forced, not chosen.
+    """
+    import torch
+
+    with torch.inference_mode():
+        logits = loaded.model(torch.tensor([list(ids)])).logits[0, -1].float()
+    return float(torch.log_softmax(logits, dim=-1)[loaded.tokenizer.eos_token_id])

@@ -27,6 +27,11 @@ from typing import Any
 from csgpt.complete.settings import DecodingConfig
 from csgpt.errors import CsgptError
 
+FAMILY_EDITS = "family edits"
+"""The group of the triples' edits: a parameter of a generator's family changed (``csgpt synth --edits``)."""
+REMOVALS = "removals"
+"""The group of the removals: one feature's cell removed from a part, real ones among them (``--removals``)."""
+
 __all__ = ["EditEvaluateOptions", "evaluate_edits", "report_lines", "summarize_edits"]
 
 
@@ -62,7 +67,7 @@ def _quantile(ordered: Sequence[float], share: float) -> float | None:
 
 
 def summarize_edits(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
-    """The figures over records: overall and by ``family/kind``."""
+    """The figures over records: overall, by group (:data:`FAMILY_EDITS`, :data:`REMOVALS`) and by ``family/kind``."""
 
     def figures(group: Sequence[dict[str, Any]]) -> dict[str, Any]:
         seconds = sorted(r["seconds"] for r in group)
@@ -81,9 +86,15 @@ def summarize_edits(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
     if not records:
         return {"edits": 0}
     kinds: dict[str, list[dict[str, Any]]] = {}
+    groups: dict[str, list[dict[str, Any]]] = {}
     for r in records:
         kinds.setdefault(f"{r['family']}/{r['kind']}", []).append(r)
-    return {**figures(records), "by_kind": {k: figures(v) for k, v in sorted(kinds.items())}}
+        groups.setdefault(REMOVALS if r["kind"] == "remove_cell" else FAMILY_EDITS, []).append(r)
+    return {
+        **figures(records),
+        "by_group": {k: figures(v) for k, v in sorted(groups.items())},
+        "by_kind": {k: figures(v) for k, v in sorted(kinds.items())},
+    }
 
 
 def _number(x: Any, digits: int = 3) -> str:
@@ -94,7 +105,7 @@ def report_lines(summary: dict[str, Any]) -> list[str]:
     """The summary as a Markdown table: all edits, then each kind."""
     head = "| edits | n | valid | exact | kept | damaged | s p50 | s p95 | s max |"
     lines = [head, "|---|---|---|---|---|---|---|---|---|"]
-    groups = [("all", summary), *summary.get("by_kind", {}).items()]
+    groups = [("all", summary), *summary.get("by_group", {}).items(), *summary.get("by_kind", {}).items()]
     for name, g in groups:
         if not g.get("edits"):
             continue
