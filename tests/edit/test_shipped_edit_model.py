@@ -1,12 +1,13 @@
 """The edit model that ships: present, trained on today's format, and editing a part the project makes."""
 
 import json
+from pathlib import Path
 
 import pytest
 
+from csgpt.cad.checks import check_cells
+from csgpt.csg.surfaces import ZCylinder
 from csgpt.edit import default_edit_model_dir, edit
-from csgpt.examples import EXAMPLES
-from csgpt.script import write_script
 from csgpt.train.prompts import PROMPT_FORMAT, format_fingerprint
 
 pytest.importorskip("torch")
@@ -23,8 +24,19 @@ def test_the_shipped_edit_model_matches_the_current_script_format():
     assert card["task"] == "edit" and card["edit_evaluation"]["edits"] > 0
 
 
+EXAMPLES_DIR = Path(__file__).resolve().parents[2] / "examples" / "edit"
+
+
 def test_the_shipped_edit_model_removes_the_boss_it_is_told_to_remove():
-    part = write_script(EXAMPLES["boss_plate"]().cells)  # a plate C1 and a boss C2 on it
-    result = edit(part, "remove the cylindrical boss on top", num_candidates=4, time_limit=30)
+    result = edit(EXAMPLES_DIR / "pillow_block.py", "remove the boss", num_candidates=4, time_limit=30)
     assert result.passed, result.why_none()
-    assert result.removed == ("C2",) and result.added == ()
+    assert result.removed == ("C1",) and result.added == ()  # the boss is C1; the housing and plinth stay
+
+
+def test_the_shipped_edit_model_adds_a_hole_to_a_bracket_base():
+    result = edit(EXAMPLES_DIR / "l_bracket.py", "add a hole in the base", num_candidates=4, time_limit=30)
+    assert result.passed, result.why_none()
+    assert result.removed == ("C2",)  # the base; the upright C1 is kept as it was
+    (base,) = result.added
+    assert any(isinstance(s, ZCylinder) for s in base.surfaces)  # rebuilt around a vertical hole
+    assert check_cells(result.cells).connected
