@@ -28,7 +28,7 @@ make real-parts
 # Side by side, one torch thread each: tiny models gain little from a second thread.
 "$BIN/csgpt" train "$WORK/data" -o "$WORK/model-notext" --preset tiny --no-text --max-steps 11000 --threads 1 &
 "$BIN/csgpt" train "$WORK/data-text" -o "$WORK/model-text" --preset tiny --text --pretokenizer words \
-    --max-steps 6000 --threads 1 &
+    --max-steps 8000 --threads 1 &
 wait
 
 # 200 pairs of each test split: the real parts' and the synthetic ones'.
