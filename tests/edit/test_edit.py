@@ -43,3 +43,17 @@ def test_bad_settings_are_refused_before_the_part_is_read():
 def test_the_command_says_what_is_wrong(tmp_path, capsys):
     assert main(["edit", "no/such/part.py", "-i", "make it thicker", "-o", str(tmp_path)]) == 2
     assert "no such file" in capsys.readouterr().err
+
+
+def test_a_part_too_large_for_the_model_is_refused_saying_so():
+    pytest.importorskip("torch")
+    planes = "\n".join(f"S{k + 5} = openmc.ZPlane(z0={k}.0)" for k in range(41))
+    cells = "\n".join(
+        f"C{k + 1} = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S{k + 5} & -S{k + 6})" for k in range(40)
+    )
+    stack = (
+        "import openmc\nS1 = openmc.XPlane(x0=0.0)\nS2 = openmc.XPlane(x0=10.0)\nS3 = openmc.YPlane(y0=0.0)\n"
+        f"S4 = openmc.YPlane(y0=10.0)\n{planes}\n{cells}\n"
+    )  # 40 slabs stacked: a valid part, too long a prompt
+    with pytest.raises(CsgptError, match="edits parts of up to about 14 cells, and this one has 40"):
+        edit(stack, "make it thicker")

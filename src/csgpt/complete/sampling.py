@@ -339,7 +339,7 @@ def sample_completions(
             f"the prompt is {len(prompt_ids)} tokens and the model reads at most {loaded.context_length}: that "
             f"leaves {left} tokens, fewer than a cell takes (about {MIN_CELL_TOKENS}); the input part is too "
             "large for this model: give it fewer cells (those around the surfaces to build on; "
-            "`csgpt complete --cells N` keeps the first N)"
+            "`csgpt complete --cells N` keeps N of them)"
         )
     if room < 1:
         return list(prefixes or ())  # nothing left to write: the prefixes stay unfinished

@@ -27,7 +27,7 @@ from csgpt.complete.budget import Deadline, Progress, ProgressCallback
 from csgpt.complete.grammar import GrammarLimits
 from csgpt.complete.inputs import check_input, read_input, source_name
 from csgpt.complete.model import LoadedModel, load_model
-from csgpt.complete.sampling import Sample, decoding_threads, sample_completions
+from csgpt.complete.sampling import MIN_CELL_TOKENS, Sample, decoding_threads, sample_completions
 from csgpt.complete.settings import DecodingConfig
 from csgpt.complete.stepwise import grow_candidates
 from csgpt.csg.aligned import bounding_box
@@ -247,6 +247,12 @@ def _search(
     from csgpt.train.prompts import encode_prompt
 
     prompt_ids = encode_prompt(loaded.tokenizer, prompt)
+    if len(prompt_ids) + MIN_CELL_TOKENS > loaded.context_length:
+        raise CsgptError(
+            f"the part is {len(prompt_ids)} tokens as a prompt and the edit model reads at most "
+            f"{loaded.context_length} (with room for its answer): it edits parts of up to about 14 cells, and "
+            f"this one has {len(before.cells)}"
+        )
     lines = _remove_lines(loaded, prompt_ids, len(before.cells), decoding, deadline, say)
     candidates: list[EditCandidate] = []
     for head, sample, count in lines:
