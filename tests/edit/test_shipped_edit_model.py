@@ -40,3 +40,19 @@ def test_the_shipped_edit_model_adds_a_hole_to_a_bracket_base():
     (base,) = result.added
     assert any(isinstance(s, ZCylinder) for s in base.surfaces)  # rebuilt around a vertical hole
     assert check_cells(result.cells).connected
+
+
+def test_the_edit_command_writes_the_part_before_and_after(tmp_path, capsys):
+    from csgpt.cli import main
+    from csgpt.edit.outputs import EDIT_FILES
+    from csgpt.script import read_script_file
+
+    out = tmp_path / "out"
+    args = ["edit", str(EXAMPLES_DIR / "pillow_block.py"), "-i", "remove the boss", "-o", str(out)]
+    assert main([*args, "--num-candidates", "4", "--time-limit", "30"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == sorted(EDIT_FILES)  # nothing staged left behind
+    before, after = read_script_file(out / "before.py").cells, read_script_file(out / "after.py").cells
+    assert len(before) == 4 and after == before[1:]  # the boss C1 gone, the rest as it was
+    report = json.loads((out / "report.json").read_text())
+    assert report["passed"] and report["removed"] == ["C1"]
+    assert "best: removed C1 of 4 cells, added 0" in capsys.readouterr().out

@@ -496,7 +496,7 @@ def test_a_queued_and_a_running_edit_can_be_cancelled_and_completions_do_not_wai
 
 
 def test_the_shipped_edit_model_edits_a_part_through_the_api(real_edit_model):
-    """The real edit and model: the job ends in an edit with its meshes, or says why no answer passed."""
+    """The real edit and model: the job ends in the edit asked for, with its meshes, in the part's own frame."""
     from csgpt.csg.aligned import bounding_box
     from csgpt.dataset.canonical import shifted
 
@@ -516,8 +516,8 @@ def test_the_shipped_edit_model_edits_a_part_through_the_api(real_edit_model):
             if result["passed"]:
                 break
             assert result["why_none"] and result["meshes"]["after"] is None and result["downloads"] == []
-    if not result["passed"]:
-        return
+    assert result["passed"], result["why_none"]  # removing a plate's one boss is within the shipped model
+    assert result["removed"] == ["C2"]  # the boss; the plate is kept
     after = read_script(result["after_script"]).cells
     removed = {int(name[1:]) - 1 for name in result["removed"]}
     kept = [cell for i, cell in enumerate(part) if i not in removed]

@@ -255,11 +255,7 @@ $("complete").addEventListener("click", async () => {
         reuse: state.picked,
         text: $("text").value.trim() || null,
         name: state.part.name,
-        num_candidates: numberOf("num-candidates"),
-        max_new_tokens: numberOf("max-new-tokens"),
-        temperature: numberOf("temperature"),
-        seed: numberOf("seed"),
-        time_limit: numberOf("time-limit"),
+        ...samplingSettings(),
       },
     });
     state.completeJob = job.id;
@@ -370,11 +366,7 @@ async function runEdit() {
         script: state.part.script,
         instruction,
         name: state.part.name,
-        num_candidates: numberOf("num-candidates"),
-        max_new_tokens: numberOf("max-new-tokens"),
-        temperature: numberOf("temperature"),
-        seed: numberOf("seed"),
-        time_limit: numberOf("time-limit"),
+        ...samplingSettings(),
       },
     });
     state.editJob = job.id;
@@ -395,6 +387,17 @@ async function runEdit() {
     updateControls();
     if (cancelled) $("edit-note").textContent = "The edit was cancelled.";
   }
+}
+
+// The Sampling fields, which completions and edits share.
+function samplingSettings() {
+  return {
+    num_candidates: numberOf("num-candidates"),
+    max_new_tokens: numberOf("max-new-tokens"),
+    temperature: numberOf("temperature"),
+    seed: numberOf("seed"),
+    time_limit: numberOf("time-limit"),
+  };
 }
 
 function cellsWord(n) {

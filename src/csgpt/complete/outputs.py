@@ -9,6 +9,8 @@ from __future__ import annotations
 import json
 import shutil
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +18,7 @@ from csgpt.complete.complete import Completion
 from csgpt.render.png import write_png
 from csgpt.render.views import render as draw
 
-__all__ = ["OUTPUT_FILES", "completion_report", "write_outputs"]
+__all__ = ["OUTPUT_FILES", "completion_report", "staged_outputs", "write_outputs"]
 
 OUTPUT_FILES = ("input.py", "completion.py", "part.py", "part.png", "part.step", "report.json")
 
@@ -59,10 +61,7 @@ def write_outputs(result: Completion, folder: str | Path, render: bool = True, s
     from csgpt.cad.export import export_part
 
     completion = result.completion_script()  # raises when none passed
-    out = Path(folder)
-    out.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix=".csgpt-", dir=out) as tmp:
-        staged = Path(tmp)
+    with staged_outputs(folder) as (staged, written):
         (staged / "input.py").write_text(result.input_script, encoding="utf-8")
         (staged / "completion.py").write_text(completion, encoding="utf-8")
         (staged / "part.py").write_text(result.full_script(), encoding="utf-8")
@@ -71,9 +70,24 @@ def write_outputs(result: Completion, folder: str | Path, render: bool = True, s
         if step:
             export_part(result.input.cells, result.cells, staged / "part.step")
         (staged / "report.json").write_text(json.dumps(completion_report(result), indent=1) + "\n")
-        written = {}
+    return written
+
+
+@contextmanager
+def staged_outputs(folder: str | Path) -> Iterator[tuple[Path, dict[str, Path]]]:
+    """A temporary folder beside ``folder`` to write a result's files into, and the files moved in.
+
+    The files written into the temporary folder are moved into ``folder`` (made if missing) once
+    the block ends without an error, and listed, by name, in the dict yielded with it; on an
+    error nothing is moved.
+    """
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    written: dict[str, Path] = {}
+    with tempfile.TemporaryDirectory(prefix=".csgpt-", dir=out) as tmp:
+        staged = Path(tmp)
+        yield staged, written
         for path in sorted(staged.iterdir()):
             target = out / path.name
             shutil.move(str(path), target)
             written[path.name] = target
-    return written

@@ -6,9 +6,12 @@ prefix stopped. A row may be stopped after the next cell line it writes (to chec
 before going on, and after at most so many tokens of it), and kept from ending (while its cells
 leave a reuse surface unused). A deadline is looked at after every decoding step: once it has
 passed, every row stops where it stands and comes back marked late.
-Every token's log-probability is taken from the model's raw logits (before
-temperature and grammar mask), so candidates compare by how likely the model itself finds them,
-whatever the decoding settings.
+Every token's log-probability is taken from the logits before temperature, but after the grammar's
+and the guard's masks (they write into the scores in place, and ``generate`` keeps those): the
+model's probability renormalised over what it was allowed to write, so a token the grammar forces
+has log-probability 0. Candidates compare by that, whatever the temperature; a caller that needs
+the model's own probability of a forced token (the end after an edit's remove line) runs the
+model on it itself.
 """
 
 from __future__ import annotations
@@ -377,7 +380,7 @@ def sample_completions(
         torch.manual_seed(seed)
         out = model.generate(ids, attention_mask=mask, **settings)
     new = out.sequences[:, ids.shape[1] :]
-    logits = torch.stack(out.logits, dim=1).float()  # raw: before temperature and grammar
+    logits = torch.stack(out.logits, dim=1).float()  # before temperature; after the masks (in place)
     log_probs = torch.log_softmax(logits, dim=-1).gather(-1, new[:, : logits.shape[1], None])[..., 0]
     samples = []
     for i, (r, row, lp) in enumerate(zip(rows, new.tolist(), log_probs.tolist())):

@@ -336,7 +336,8 @@ def _end_log_prob(loaded: LoadedModel, ids: Sequence[int]) -> float:
     """The model's log-probability that its answer ends after ``ids``.
 
     The sampling's own figure for the end marker is no use here: the remove line's grammar allows
-    nothing else after the line, so the end there is forced, not chosen.
+    nothing else after the line, so the end is forced, and its log-probability there reads 0
+    (see :mod:`csgpt.complete.sampling`).
     """
     import torch
 

@@ -1,17 +1,16 @@
 """Writing an edit to a folder: the part before and after as scripts, a picture of both, a STEP file, a report.
 
-As a completion's files are, they are written into a temporary folder beside the output folder and
-moved in only once all are written.
+As a completion's files are, they are staged beside the output folder and moved in only once all
+are written (:func:`csgpt.complete.outputs.staged_outputs`).
 """
 
 from __future__ import annotations
 
 import json
-import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
+from csgpt.complete.outputs import staged_outputs
 from csgpt.edit.edit import EditResult
 from csgpt.render.png import write_png
 from csgpt.render.views import render as draw
@@ -72,10 +71,7 @@ def write_edit_outputs(
     from csgpt.cad.export import export_part
 
     after = result.after_script()  # raises when none passed
-    out = Path(folder)
-    out.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix=".csgpt-", dir=out) as tmp:
-        staged = Path(tmp)
+    with staged_outputs(folder) as (staged, written):
         (staged / "before.py").write_text(write_script(result.own_frame(result.before.cells)), encoding="utf-8")
         (staged / "after.py").write_text(after, encoding="utf-8")
         if render:
@@ -83,9 +79,4 @@ def write_edit_outputs(
         if step:
             export_part(result.own_frame(result.kept), result.own_frame(result.added), staged / "after.step")
         (staged / "report.json").write_text(json.dumps(edit_report(result), indent=1) + "\n")
-        written = {}
-        for path in sorted(staged.iterdir()):
-            target = out / path.name
-            shutil.move(str(path), target)
-            written[path.name] = target
     return written

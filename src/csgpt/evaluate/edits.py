@@ -26,6 +26,8 @@ from typing import Any
 
 from csgpt.complete.settings import DecodingConfig
 from csgpt.errors import CsgptError
+from csgpt.evaluate.report import markdown_table, number_text
+from csgpt.evaluate.summary import quantile
 
 FAMILY_EDITS = "family edits"
 """The group of the triples' edits: a parameter of a generator's family changed (``csgpt synth --edits``)."""
@@ -60,12 +62,6 @@ def _rows(data_dir: Path, options: EditEvaluateOptions) -> list[dict[str, Any]]:
     return rows
 
 
-def _quantile(ordered: Sequence[float], share: float) -> float | None:
-    if not ordered:
-        return None
-    return ordered[min(len(ordered) - 1, int(share * len(ordered)))]
-
-
 def summarize_edits(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """The figures over records: overall, by group (:data:`FAMILY_EDITS`, :data:`REMOVALS`) and by ``family/kind``."""
 
@@ -78,8 +74,8 @@ def summarize_edits(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
             "exact": sum(r["exact"] for r in group) / len(group),
             "kept": sum(r["kept"] for r in group) / to_keep if to_keep else None,
             "damaged": sum(bool(r["damaged"]) for r in group),
-            "seconds_p50": _quantile(seconds, 0.5),
-            "seconds_p95": _quantile(seconds, 0.95),
+            "seconds_p50": quantile(seconds, 0.5),
+            "seconds_p95": quantile(seconds, 0.95),
             "seconds_max": seconds[-1] if seconds else None,
         }
 
@@ -97,24 +93,22 @@ def summarize_edits(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
-def _number(x: Any, digits: int = 3) -> str:
-    return "-" if x is None else f"{x:.{digits}f}" if isinstance(x, float) else str(x)
-
-
 def report_lines(summary: dict[str, Any]) -> list[str]:
-    """The summary as a Markdown table: all edits, then each kind."""
-    head = "| edits | n | valid | exact | kept | damaged | s p50 | s p95 | s max |"
-    lines = [head, "|---|---|---|---|---|---|---|---|---|"]
+    """The summary as a Markdown table: all edits, the two groups, then each kind."""
+    header = ["edits", "n", "valid", "exact", "kept", "damaged", "s p50", "s p95", "s max"]
     groups = [("all", summary), *summary.get("by_group", {}).items(), *summary.get("by_kind", {}).items()]
-    for name, g in groups:
-        if not g.get("edits"):
-            continue
-        lines.append(
-            f"| {name} | {g['edits']} | {_number(g['valid'])} | {_number(g['exact'])} | {_number(g['kept'])} | "
-            f"{g['damaged']} | {_number(g['seconds_p50'], 1)} | {_number(g['seconds_p95'], 1)} | "
-            f"{_number(g['seconds_max'], 1)} |"
-        )
-    return lines
+    rows = [
+        [
+            name,
+            number_text(g["edits"]),
+            *(number_text(g[k]) for k in ("valid", "exact", "kept")),
+            number_text(g["damaged"]),
+            *(number_text(g[k], 1) for k in ("seconds_p50", "seconds_p95", "seconds_max")),
+        ]
+        for name, g in groups
+        if g.get("edits")
+    ]
+    return markdown_table(header, rows)
 
 
 def evaluate_edits(

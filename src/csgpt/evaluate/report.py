@@ -20,7 +20,16 @@ from csgpt.evaluate.iou import MAX_TERMS
 from csgpt.evaluate.paper import PAPER_BEST, PAPER_METRICS, PAPER_TABLE1, PAPER_TABLE3
 from csgpt.evaluate.structure import PARAMETER_TOLERANCE
 
-__all__ = ["ablation_table", "source_table", "table1", "table3", "write_ablation", "write_report"]
+__all__ = [
+    "ablation_table",
+    "markdown_table",
+    "number_text",
+    "source_table",
+    "table1",
+    "table3",
+    "write_ablation",
+    "write_report",
+]
 
 NONE = "—"
 
@@ -32,7 +41,7 @@ EXTRA_METRICS: dict[str, str] = {
 """Rows beyond the paper's Table 1."""
 
 
-def _number(value: Any, digits: int = 3) -> str:
+def number_text(value: Any, digits: int = 3) -> str:
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return NONE
     if isinstance(value, int):  # bool too
@@ -42,7 +51,7 @@ def _number(value: Any, digits: int = 3) -> str:
     return str(value)
 
 
-def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
+def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     return lines + ["| " + " | ".join(row) + " |" for row in rows]
 
@@ -59,25 +68,25 @@ def table1(summary: Mapping[str, Any], paper_variant: str = PAPER_BEST) -> list[
     paper = PAPER_TABLE1.get(paper_variant, {})
     rows = []
     for metric, name in PAPER_METRICS.items():
-        value = _number(ours.get(metric))
+        value = number_text(ours.get(metric))
         if metric in defined and defined[metric] < ours["pairs"]:
             value += f" (of {defined[metric]})"
-        rows.append([f"**{name}**" if metric == "syntax_logic" else name, value, _number(paper.get(metric))])
-    rows.append([EXTRA_METRICS["iou"], f"{_number(ours.get('iou'))} (of {ours.get('iou_pairs', 0)})", NONE])
-    rows.append(["Volumetric IoU, a missing IoU counted as 0", _number(ours.get("iou_zero_filled")), NONE])
-    rows.append([EXTRA_METRICS["cells_bounded_nonempty"], _number(ours.get("cells_bounded_nonempty")), NONE])
-    rejected = f"{_number(ours.get('rejected_total'))} / {_number(ours.get('rejected_mean'), 2)}"
+        rows.append([f"**{name}**" if metric == "syntax_logic" else name, value, number_text(paper.get(metric))])
+    rows.append([EXTRA_METRICS["iou"], f"{number_text(ours.get('iou'))} (of {ours.get('iou_pairs', 0)})", NONE])
+    rows.append(["Volumetric IoU, a missing IoU counted as 0", number_text(ours.get("iou_zero_filled")), NONE])
+    rows.append([EXTRA_METRICS["cells_bounded_nonempty"], number_text(ours.get("cells_bounded_nonempty")), NONE])
+    rejected = f"{number_text(ours.get('rejected_total'))} / {number_text(ours.get('rejected_mean'), 2)}"
     rows.append(["Candidates rejected (total / per pair)", rejected, NONE])
-    rows.append(["A candidate passed every check (share of pairs)", _number(ours.get("passed")), NONE])
-    rows.append(["Seconds per pair (mean)", _number(ours.get("seconds_mean"), 1), NONE])
+    rows.append(["A candidate passed every check (share of pairs)", number_text(ours.get("passed")), NONE])
+    rows.append(["Seconds per pair (mean)", number_text(ours.get("seconds_mean"), 1), NONE])
     if ours.get("seconds_p50") is not None:
-        spread = " / ".join(_number(ours.get(k), 1) for k in ("seconds_p50", "seconds_p95", "seconds_max"))
+        spread = " / ".join(number_text(ours.get(k), 1) for k in ("seconds_p50", "seconds_p95", "seconds_max"))
         rows.append(["Seconds per pair (p50 / p95 / max)", spread, NONE])
     if ours.get("text_following_pairs"):
-        score = f"{_number(ours.get('text_following'))} (of {ours['text_following_pairs']})"
+        score = f"{number_text(ours.get('text_following'))} (of {ours['text_following_pairs']})"
         rows.append([EXTRA_METRICS["text_following"], score, NONE])
-    rows.append(["Pairs", _number(ours["pairs"]), NONE])
-    return _table(["Metric", "This run", f"Paper ({paper_variant})"], rows)
+    rows.append(["Pairs", number_text(ours["pairs"]), NONE])
+    return markdown_table(["Metric", "This run", f"Paper ({paper_variant})"], rows)
 
 
 def source_table(summary: Mapping[str, Any], paper_variant: str = PAPER_BEST) -> list[str]:
@@ -95,19 +104,19 @@ def source_table(summary: Mapping[str, Any], paper_variant: str = PAPER_BEST) ->
     for metric, name in PAPER_METRICS.items():
         row = [f"**{name}**" if metric == "syntax_logic" else name]
         for g in groups.values():
-            value = _number(g["table1"].get(metric))
+            value = number_text(g["table1"].get(metric))
             if metric in g["defined"] and g["defined"][metric] < g["table1"]["pairs"]:
                 value += f" (of {g['defined'][metric]})"
             row.append(value)
-        rows.append([*row, _number(paper.get(metric))])
+        rows.append([*row, number_text(paper.get(metric))])
     extra = [("iou", EXTRA_METRICS["iou"]), ("passed", "A candidate passed every check (share of pairs)"),
              ("seconds_mean", "Seconds per pair (mean)"), ("seconds_p50", "Seconds per pair (p50)"),
              ("seconds_p95", "Seconds per pair (p95)"), ("seconds_max", "Seconds per pair (max)"),
              ("pairs", "Pairs")]  # fmt: skip
     for metric, name in extra:
         digits = 1 if metric.startswith("seconds") else 3
-        rows.append([name, *(_number(g["table1"].get(metric), digits) for g in groups.values()), NONE])
-    return _table(header, rows)
+        rows.append([name, *(number_text(g["table1"].get(metric), digits) for g in groups.values()), NONE])
+    return markdown_table(header, rows)
 
 
 def table3(summary: Mapping[str, Any]) -> list[str]:
@@ -121,11 +130,11 @@ def table3(summary: Mapping[str, Any]) -> list[str]:
         shares = dict(zip(cells, row["shares"]))
         pairs = dict(zip(cells, row["pairs"]))
         rows.append(
-            [tag] + [f"{_number(shares.get(c), 2)} ({pairs.get(c, 0)})" if pairs.get(c) else NONE for c in columns]
+            [tag] + [f"{number_text(shares.get(c), 2)} ({pairs.get(c, 0)})" if pairs.get(c) else NONE for c in columns]
         )
     for tag, name in (("no_text", "Paper, without text"), ("text", "Paper, with text")):
-        rows.append([name] + [_number(PAPER_TABLE3[tag].get(c), 2) for c in columns])
-    return _table(["Model \\ ground-truth cells", *map(str, columns)], rows)
+        rows.append([name] + [number_text(PAPER_TABLE3[tag].get(c), 2) for c in columns])
+    return markdown_table(["Model \\ ground-truth cells", *map(str, columns)], rows)
 
 
 def _definitions() -> list[str]:
@@ -171,7 +180,7 @@ def write_report(
     write_figures(dict(summary), out)
     f5 = summary["figure5"]
     lines = [f"# csgpt evaluation: {summary.get('model', '')}", "", "## What was evaluated", ""]
-    lines += _table(["Item", "Value"], [[str(k), _cell(v)] for k, v in identity.items()])
+    lines += markdown_table(["Item", "Value"], [[str(k), _cell(v)] for k, v in identity.items()])
     lines += ["", "## Table 1", "", *table1(summary, paper_variant), ""]
     by_source = source_table(summary, paper_variant)
     if by_source:
@@ -243,9 +252,9 @@ def ablation_table(summaries: Mapping[str, Mapping[str, Any]]) -> list[str]:
     for metric, name in [*PAPER_METRICS.items(), ("iou", EXTRA_METRICS["iou"]), ("pairs", "Pairs")]:
         row = [name]
         for v in variants:
-            row += [_number(summaries[v]["table1"].get(metric)), _number(PAPER_TABLE1.get(v, {}).get(metric))]
+            row += [number_text(summaries[v]["table1"].get(metric)), number_text(PAPER_TABLE1.get(v, {}).get(metric))]
         rows.append(row)
-    return _table(header, rows)
+    return markdown_table(header, rows)
 
 
 def write_ablation(summaries: Mapping[str, Mapping[str, Any]], out_dir: str | Path) -> Path:

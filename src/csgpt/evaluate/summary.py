@@ -23,7 +23,7 @@ from typing import Any
 
 from csgpt.evaluate.metrics import BOOLEAN_METRICS
 
-__all__ = ["DEFAULT_MODEL", "summarize"]
+__all__ = ["DEFAULT_MODEL", "quantile", "summarize"]
 
 DEFAULT_MODEL = "model"
 """The model tag of a record that has no ``model`` key."""
@@ -41,7 +41,7 @@ def _mean(values: Iterable[float | bool | None]) -> tuple[float | None, int]:
     return (sum(kept) / len(kept) if kept else None), len(kept)
 
 
-def _quantile(ordered: Sequence[float], share: float) -> float | None:
+def quantile(ordered: Sequence[float], share: float) -> float | None:
     """The value below which ``share`` of ``ordered`` lies (nearest rank; the largest at 1)."""
     if not ordered:
         return None
@@ -67,7 +67,7 @@ def _table1(records: Sequence[Record]) -> tuple[dict[str, Any], dict[str, int]]:
     table["seconds_mean"] = _mean(r.get("seconds") for r in records)[0]
     seconds = sorted(r["seconds"] for r in records if r.get("seconds") is not None)
     for name, share in (("seconds_p50", 0.5), ("seconds_p95", 0.95), ("seconds_max", 1.0)):
-        table[name] = _quantile(seconds, share)
+        table[name] = quantile(seconds, share)
     rejected = [r["rejected"] for r in records if r.get("rejected") is not None]
     table["rejected_total"] = sum(rejected) if rejected else None
     table["rejected_mean"] = _mean(rejected)[0]

@@ -19,7 +19,7 @@ from typing import Any
 from csgpt.complete.settings import DecodingConfig
 from csgpt.errors import CsgptError
 from csgpt.script import Script
-from csgpt.serve.jobs import Report
+from csgpt.serve.jobs import Report, progress_reporter
 
 __all__ = ["CompletionOutcome", "Completer", "ShippedModels"]
 
@@ -166,10 +166,7 @@ class Completer:
                 message says why); a completion whose candidates all fail is not an error.
         """
 
-        def say(progress: Any) -> None:  # a csgpt.complete.budget.Progress: its line, and the time spent
-            if report is not None:
-                report(str(progress), progress.fraction)
-
+        say = progress_reporter(report)
         result = _api().complete(
             script, reuse=list(reuse), text=text, model=self._model_for(text), config=settings, progress=say
         )

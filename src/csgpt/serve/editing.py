@@ -15,7 +15,7 @@ from typing import Any
 from csgpt.complete.settings import DecodingConfig
 from csgpt.errors import CsgptError
 from csgpt.script import Script, read_script
-from csgpt.serve.jobs import Report
+from csgpt.serve.jobs import Report, progress_reporter
 
 __all__ = ["EditOutcome", "Editor"]
 
@@ -129,10 +129,7 @@ class Editor:
                 message says why); an edit whose answers all fail is not an error.
         """
 
-        def say(progress: Any) -> None:  # a csgpt.complete.budget.Progress: its line, and the time spent
-            if report is not None:
-                report(str(progress), progress.fraction)
-
+        say = progress_reporter(report)
         if not self.loaded and report is not None:
             report("loading the edit model", None)
         result = _api().edit(script, instruction, self.load(), settings, progress=say)

@@ -26,10 +26,22 @@ from typing import Any, Literal
 
 from csgpt.errors import CsgptError
 
-__all__ = ["Job", "JobCancelled", "JobQueue", "QueueFull", "Report", "Status"]
+__all__ = ["Job", "JobCancelled", "JobQueue", "QueueFull", "Report", "Status", "progress_reporter"]
 
 Report = Callable[[str, float | None], None]
 """What a job's work calls to say where it is: ``report(stage, fraction_done_or_None)``."""
+
+
+def progress_reporter(report: Report | None) -> Callable[[Any], None]:
+    """A progress callback of completion and edit (a :class:`csgpt.complete.budget.Progress`) that
+    passes each report on to a job: its line as the stage, and its fraction of the time spent."""
+
+    def say(progress: Any) -> None:
+        if report is not None:
+            report(str(progress), progress.fraction)
+
+    return say
+
 
 Work = Callable[[Report], dict[str, Any]]
 """A job's work: takes a :data:`Report`, returns the result as JSON-ready data."""
