@@ -14,7 +14,7 @@ from csgpt.errors import CsgptError
 
 def test_the_defaults():
     d = DecodingConfig()
-    assert (d.num_candidates, d.temperature, d.max_new_tokens, d.seed, d.redraws) == (8, 0.8, 768, 0, 48)
+    assert (d.num_candidates, d.temperature, d.max_new_tokens, d.seed, d.redraws) == (8, 0.8, 768, 0, 144)
     assert d.time_limit == 60.0 and d.threads == 1 and d.stepwise
     assert all(f.metadata["help"] for f in fields(DecodingConfig))
 

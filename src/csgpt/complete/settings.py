@@ -39,7 +39,7 @@ class DecodingConfig:
     temperature: float = _f(0.8, "sampling temperature (0: one greedy candidate)")
     max_new_tokens: int = _f(768, "most tokens per candidate")
     seed: int = _f(0, "seed of the sampling: the same seed, input and model give the same candidates")
-    redraws: int = _f(48, "cells a candidate may draw again after the checks reject them as written")
+    redraws: int = _f(144, "cells a candidate may draw again after the checks reject them as written")
     time_limit: float = _f(
         60.0,
         "seconds the search may take (sampling and checks; reading the input and loading the model not counted); "
