@@ -43,15 +43,18 @@ def main() -> None:
             continue
         text = (row.get("text") or "").strip() or None if loaded.with_text else None
         start = time.perf_counter()
-        result = complete(row["input"], text=text, model=loaded, config=decoding.with_changes(seed=decoding.seed + index))
+        config = decoding.with_changes(seed=decoding.seed + index)
+        result = complete(row["input"], text=text, model=loaded, config=config)
         passed += result.best is not None
         print(
             f"pair {index} ({row.get('source')}): {'passed' if result.best else 'none passed'}, "
             f"{time.perf_counter() - start:.1f} s, {result.redraws} cells drawn again",
             flush=True,
         )
-    print(f"{passed} of {len(failed)} pairs without a completion at {settings['decoding']['redraws']} redraws "
-          f"got one at {args.redraws}")
+    print(
+        f"{passed} of {len(failed)} pairs without a completion at {settings['decoding']['redraws']} redraws "
+        f"got one at {args.redraws}"
+    )
 
 
 if __name__ == "__main__":
