@@ -13,7 +13,7 @@ def test_a_shipped_model_carries_its_evaluation_and_completes(data_dir, model_di
     from csgpt.complete import load_model
     from csgpt.errors import CsgptError
     from csgpt.evaluate.run import EvaluateOptions, evaluate
-    from csgpt.evaluate.ship import ship_model
+    from csgpt.evaluate.ship import main, ship_model
 
     evaluate(
         data_dir,
@@ -30,6 +30,9 @@ def test_a_shipped_model_carries_its_evaluation_and_completes(data_dir, model_di
     assert load_model(shipped).with_text is False
     with pytest.raises(CsgptError, match="no records of model 'text'"):
         ship_model(model_dir, tmp_path / "other", tmp_path / "eval", "text")
+    with pytest.raises(SystemExit, match="tagged no_text: name one with --tag"):  # the command says so, no traceback
+        main([str(model_dir), str(tmp_path / "other"), "--evaluation", str(tmp_path / "eval"), "--tag", "text"])
+    assert not (tmp_path / "other").exists()
 
 
 def test_several_evaluations_are_taken_together_with_a_column_per_source(data_dir, model_dir, tmp_path):  # noqa: F811

@@ -46,7 +46,8 @@ def _records(folder: Path, tag: str) -> list[dict[str, Any]]:
     records = [json.loads(line) for line in (folder / RECORDS).read_text().splitlines()]
     mine = [r for r in records if r["model"] == tag]
     if not mine:
-        raise CsgptError(f"{folder}: no records of model {tag!r}; tags there: {sorted({r['model'] for r in records})}")
+        tags = ", ".join(sorted({r["model"] for r in records}))
+        raise CsgptError(f"{folder}: no records of model {tag!r}; its models are tagged {tags}: name one with --tag")
     return mine
 
 
@@ -185,8 +186,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--edit-evaluation", help="a `csgpt evaluate --task edit` output folder (an edit model)")
     parser.add_argument("--tag", help="the model's tag in the evaluation (default: text or no_text, from its card)")
     args = parser.parse_args(argv)
-    tag = args.tag or ("text" if read_model_card(args.model)["prompt"]["with_text"] else "no_text")
-    out = ship_model(args.model, args.dest, args.evaluation, tag, args.edit_evaluation)
+    try:
+        tag = args.tag or ("text" if read_model_card(args.model)["prompt"]["with_text"] else "no_text")
+        out = ship_model(args.model, args.dest, args.evaluation, tag, args.edit_evaluation)
+    except CsgptError as e:
+        raise SystemExit(f"ship: {e}") from None
     size = sum(p.stat().st_size for p in out.iterdir())
     print(f"shipped {args.model} to {out} ({size / 1e6:.1f} MB)")
 
