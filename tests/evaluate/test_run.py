@@ -177,3 +177,12 @@ def test_the_command_takes_sources():
     args = parser.parse_args(["evaluate", "--data", "d", "-o", "o", "--source", "real", "--source", "synthetic"])
     assert args.sources == ["real", "synthetic"]
     assert parser.parse_args(["evaluate", "--data", "d", "-o", "o"]).sources is None
+
+
+def test_a_run_of_some_sources_resumes(data_dir, model_dir, tmp_path):  # noqa: F811
+    out = tmp_path / "report"
+    options = EvaluateOptions(limit=1, num_candidates=1, max_new_tokens=16, sources=["parts"])
+    evaluate(data_dir, out, [("model", model_dir)], options, progress=False)
+    made = records(out)
+    evaluate(data_dir, out, [("model", model_dir)], options, progress=False)  # its run.json holds the sources as a list
+    assert records(out) == made

@@ -179,6 +179,7 @@ def _start(out: Path, run: dict[str, Any]) -> dict[tuple[str, int], dict[str, An
     """Records already made by this same run; refuses a folder that holds another run's."""
     out.mkdir(parents=True, exist_ok=True)
     path = out / RUN
+    run = json.loads(json.dumps(run))  # as the file holds it: a tuple of sources reads back as a list
     if path.exists():
         before = json.loads(path.read_text())
         if before != run:
