@@ -30,13 +30,13 @@ from typing import Any
 
 from csgpt.complete import complete, load_model
 from csgpt.evaluate.metrics import pair_metrics
-from csgpt.evaluate.run import EvaluateOptions, select_rows
+from csgpt.evaluate.run import EvaluateOptions, pair_text, select_rows
 
 Measured = dict[str, Any]
 RULES: dict[str, Callable[[Measured], float]] = {
     "total": lambda c: c["log_prob"],
     "per_token": lambda c: c["log_prob"] / max(c["tokens"], 1),
-    "per_cell": lambda c: c["log_prob"] / max(c["generated_cells"] or 1, 1),
+    "per_cell": lambda c: c["log_prob"] / max(c["generated_cells"] or 0, 1),
     "oracle": lambda c: c["iou"] or 0.0,
 }
 
@@ -47,7 +47,7 @@ def measure_pairs(model: str, data: Path, sources: Sequence[str] | None, limit: 
     pairs = []
     with out.open("w") as f:
         for index, row in select_rows(data, options):
-            text = (row.get("text") or "").strip() or None if loaded.with_text else None
+            text = pair_text(row, loaded)
             result = complete(row["input"], text=text, model=loaded, seed=seed + index)
             passed = []
             for c in result.candidates:

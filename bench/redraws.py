@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 from csgpt.complete import DecodingConfig, complete, load_model
-from csgpt.evaluate.run import EvaluateOptions, select_rows
+from csgpt.evaluate.run import EvaluateOptions, pair_text, select_rows
 
 
 def main() -> None:
@@ -41,7 +41,7 @@ def main() -> None:
     for index, row in select_rows(Path(run["data"]), options):
         if index not in failed:
             continue
-        text = (row.get("text") or "").strip() or None if loaded.with_text else None
+        text = pair_text(row, loaded)
         start = time.perf_counter()
         config = decoding.with_changes(seed=decoding.seed + index)
         result = complete(row["input"], text=text, model=loaded, config=config)

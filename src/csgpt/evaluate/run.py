@@ -205,11 +205,16 @@ def _start(out: Path, run: dict[str, Any]) -> dict[tuple[str, int], dict[str, An
     return done
 
 
+def pair_text(row: dict[str, Any], loaded: Any) -> str | None:
+    """The text a pair's completion is steered by: the row's, for a text model; None for a no-text model or none."""
+    return (row.get("text") or "").strip() or None if loaded.with_text else None
+
+
 def _measure(
     row: dict[str, Any], index: int, tag: str, loaded: Any, options: EvaluateOptions, prompt: str | None
 ) -> dict[str, Any]:
     """One pair completed and measured; ``prompt`` is the text the model is given, when not the pair's own."""
-    text = (row.get("text") or "").strip() or None if loaded.with_text else None
+    text = pair_text(row, loaded)
     prompt = (prompt or text) if text else None
     start = time.perf_counter()
     decoding = options.decoding.with_changes(seed=options.decoding.seed + index)
