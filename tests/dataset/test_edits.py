@@ -119,6 +119,10 @@ def test_rows_hold_both_parts_and_the_cells_kept(converted):
     for index, kind, path, new, kept in KNOWN:
         r = rows[f"edit-{index:06d}"]
         assert (r["kind"], r["parameter"], json.loads(r["new"]), r["kept"]) == (kind, path, new, kept)
+    # A thicker plate or a wider boss only moves surfaces, so it is answered by a change; a removal is not.
+    assert rows["edit-000100"]["output"].startswith("# change: ")
+    assert rows["edit-000101"]["output"].startswith("# change: ")
+    assert rows["edit-000102"]["output"].startswith("# remove: C3\n")
     splits = {split for split, rs in built.rows.items() for r in rs if r["edit_id"] >= "edit-000100"}
     assert len(splits) == 1  # one before part, one split
     reasons = {f["edit_id"]: f["reason"] for f in built.failed}

@@ -62,3 +62,30 @@ def test_an_edit_that_damages_a_feature_the_instruction_does_not_name_is_caught_
     summary = summarize_edits(records)
     assert (summary["damaged"], summary["kept"], summary["exact"]) == (1, 0.5, 0.5)
     assert score_edit(None, row).damaged == ("C1",)  # no answer keeps nothing
+
+
+def test_change_answers_are_checked_and_scored_like_the_others():
+    row = _row()
+    assert row["output"] == "# change: S7\nS7 = openmc.ZCylinder(x0=5.0, y0=5.0, r=2.0 + 1.0)\n"  # only a radius moves
+    cases = {
+        "# change: S7\nS7 = openmc.ZCylinder(x0=5.0, y0=5.0, r=2.0)\n": "changes",  # every number as it was
+        "# change: S6\nS6 = openmc.ZPlane(z0=5.0 + 20.0)\n": "cells_valid",  # the plate's top past the boss's
+        "# change: S7\nS7 = openmc.ZCylinder(x0=5.0 + 9.0, y0=5.0, r=2.0 + 1.0)\n": "connected",  # off the plate
+        "# change: S7 S7\n": "parses",
+    }
+    for text, failing in cases.items():
+        verdict = judge_edit(text, BEFORE)
+        assert not verdict.passed and verdict.checks.get(failing) is False, (text, verdict)
+    assert judge_edit("# change: S7\nS7 = openmc.ZCylinder(x0=5.0, y0=5.0, r=2.0)\n", BEFORE).problems == (
+        "it gives the surfaces it changes their old numbers",
+    )
+    # The boss widened as asked, and the plate 1 mm thinner, which nobody asked: the plate's cell is damage.
+    damaging = judge_edit(
+        "# change: S6 S7\nS6 = openmc.ZPlane(z0=5.0 - 1.0)\nS7 = openmc.ZCylinder(x0=5.0, y0=5.0, r=2.0 + 1.0)\n",
+        BEFORE,
+    )
+    assert damaging.passed, damaging.problems
+    score = score_edit(damaging.answer.cells, row)
+    assert (score.exact, score.kept, score.damaged) == (False, 0, ("C1",))
+    exact = score_edit(judge_edit(row["output"], BEFORE).answer.cells, row)
+    assert (exact.exact, exact.kept, exact.damaged) == (True, 1, ())

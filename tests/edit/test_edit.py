@@ -57,3 +57,48 @@ def test_a_part_too_large_for_the_model_is_refused_saying_so():
     )  # 40 slabs stacked: a valid part, too long a prompt
     with pytest.raises(CsgptError, match="edits parts of up to about 14 cells, and this one has 40"):
         edit(stack, "make it thicker")
+
+
+@pytest.fixture(scope="module")
+def compiler():
+    """The grammar compiler of the shipped edit model: its tokens are what the grammars are matched through."""
+    pytest.importorskip("xgrammar")
+    pytest.importorskip("torch")
+    from csgpt.complete.model import load_model
+    from csgpt.edit import default_edit_model_dir
+
+    return load_model(default_edit_model_dir()).compiler
+
+
+def _accepts(compiler, grammar: str, text: str) -> bool:
+    import xgrammar as xgr
+
+    matcher = xgr.GrammarMatcher(compiler.compile_grammar(grammar))
+    return matcher.accept_string(text) and matcher.is_completed()
+
+
+def test_an_answer_starts_with_a_remove_or_change_line_of_the_parts_own_names(compiler):
+    from csgpt.edit.edit import _first_line_grammar
+
+    grammar = _first_line_grammar(2, ["S1", "S2", "S3"])
+    for line in ("# remove: none\n", "# remove: C1 C2\n", "# change: S3\n", "# change: S1 S3\n"):
+        assert _accepts(compiler, grammar, line), line
+    for line in ("# remove: C3\n", "# remove: C2 C1\n", "# change: S4\n", "# change: C1\n", "# change: \n"):
+        assert not _accepts(compiler, grammar, line), line
+
+
+def test_a_change_writes_the_old_numbers_and_leaves_the_model_only_the_steps(compiler):
+    from csgpt.edit.edit import DEFAULT_LIMITS, _change_grammar
+    from csgpt.script import read_script
+    from tests.dataset.test_edits import BLOCK
+
+    part = read_script(BLOCK.format(top=5.0, r=2.0))
+    grammar = _change_grammar(part, ("S6", "S7"), DEFAULT_LIMITS)
+    good = "S6 = openmc.ZPlane(z0=5.0 + 2.0)\nS7 = openmc.ZCylinder(x0=5.0, y0=5.0 - 0.5, r=2.0)\n"
+    assert _accepts(compiler, grammar, good)
+    for bad in (
+        "S6 = openmc.ZPlane(z0=7.0)\nS7 = openmc.ZCylinder(x0=5.0, y0=5.0, r=2.0)\n",  # the new number, not the step
+        "S6 = openmc.ZPlane(z0=5.0 + 2.0)\n",  # S7 left out
+        "S7 = openmc.ZCylinder(x0=5.0, y0=5.0, r=3.0)\nS6 = openmc.ZPlane(z0=5.0)\n",  # out of the line's order
+    ):
+        assert not _accepts(compiler, grammar, bad), bad

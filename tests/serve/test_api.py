@@ -438,6 +438,7 @@ def test_an_edit_and_its_downloads(edit_client, known_edit):
     assert result["kind"] == "edit" and result["passed"] and result["why_none"] is None
     assert result["instruction"] == "swap the boss for a block"
     assert result["removed"] == ["C2"] and result["cells"] == {"before": 2, "after": 2, "added": 1}
+    assert result["changed"] == []  # a removal and an added cell, no surface changed
     before, after = result["meshes"]["before"], result["meshes"]["after"]
     assert [(c["role"], c["color"]) for c in before["cells"]] == [("input", list(INPUT_COLOR))] * 2
     assert [(c["role"], c["color"]) for c in after["cells"]] == [

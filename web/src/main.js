@@ -411,10 +411,16 @@ function showEditResult(result, jobId) {
   const answers = `${passing} of ${result.candidates.length} answers passed every check`;
   const late = result.timed_out ? ` The time limit stopped the search after ${result.seconds} s.` : "";
   if (result.passed) {
-    const removed = result.removed.length ? `Removed ${result.removed.join(" ")}` : "Removed nothing";
-    const added = result.cells.added ? `added ${cellsWord(result.cells.added)} (in colour)` : "added nothing";
-    $("edit-summary").textContent =
-      `${removed}, ${added}: ${cellsWord(result.cells.before)} before, ${cellsWord(result.cells.after)} after; ${answers}.${late}`;
+    const sizes = `${cellsWord(result.cells.before)} before, ${cellsWord(result.cells.after)} after`;
+    if (result.changed && result.changed.length) {
+      $("edit-summary").textContent =
+        `Changed surfaces ${result.changed.join(" ")}: ${result.removed.join(" ")} moved with them (in colour), ` +
+        `the others kept; ${sizes}; ${answers}.${late}`;
+    } else {
+      const removed = result.removed.length ? `Removed ${result.removed.join(" ")}` : "Removed nothing";
+      const added = result.cells.added ? `added ${cellsWord(result.cells.added)} (in colour)` : "added nothing";
+      $("edit-summary").textContent = `${removed}, ${added}: ${sizes}; ${answers}.${late}`;
+    }
   } else {
     $("edit-summary").textContent = "No edit passed the checks; try other words, more candidates or more time.";
     showError(new ApiError(result.why_none));

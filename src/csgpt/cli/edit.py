@@ -52,9 +52,15 @@ def run(args: argparse.Namespace) -> int:
         return 1
     written = write_edit_outputs(result, args.output, render=not args.no_render, step=not args.no_step)
     removed = " ".join(result.removed) or "nothing"
-    print(
-        f"best: removed {removed} of {len(result.before.cells)} cells, added {len(result.added)}; "
-        f"{len(result.cells)} cells after"
-    )
+    if result.changed:
+        print(
+            f"best: changed surfaces {' '.join(result.changed)}, so cells {removed} of {len(result.before.cells)} "
+            "changed and the others kept"
+        )
+    else:
+        print(
+            f"best: removed {removed} of {len(result.before.cells)} cells, added {len(result.added)}; "
+            f"{len(result.cells)} cells after"
+        )
     print("wrote " + ", ".join(str(p) for p in written.values()))
     return 0

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from csgpt.script.lines import SURFACE_KEYWORDS
 from csgpt.script.writer import DECIMALS
 
-__all__ = ["AXIS_SURFACES", "SURFACE_FIELDS", "GrammarLimits", "completion_grammar"]
+__all__ = ["AXIS_SURFACES", "SURFACE_FIELDS", "GrammarLimits", "completion_grammar", "number_rules", "quoted"]
 
 AXIS_SURFACES: dict[str, tuple[str, ...]] = {
     kind: SURFACE_KEYWORDS[kind] for kind in ("XPlane", "YPlane", "ZPlane", "XCylinder", "YCylinder", "ZCylinder")
@@ -60,11 +60,13 @@ class GrammarLimits:
                 raise ValueError(f"GrammarLimits.{name} must be at least 1")
 
 
-def _quoted(text: str) -> str:
+def quoted(text: str) -> str:
+    """A text as a literal of the grammar."""
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
 
 
-def _numbers(limits: GrammarLimits) -> list[str]:
+def number_rules(limits: GrammarLimits) -> list[str]:
+    """The rules of numbers as the script writes them: ``integer``, ``fraction``, ``number``, ``positive``, ``unit``."""
     more = limits.integer_digits - 1
     fraction = f'("0" | [0-9]{{0,{DECIMALS - 1}}} [1-9])'
     return [
@@ -114,11 +116,11 @@ def completion_grammar(input_surfaces: int, input_cells: int, limits: GrammarLim
     if input_surfaces < 0 or input_cells < 0:
         raise ValueError("an input has at least zero surfaces and cells")
     n, m, lim = input_surfaces, input_cells, limits
-    rules = [*_numbers(lim), _plane_rule(), _surface_rule()]
+    rules = [*number_rules(lim), _plane_rule(), _surface_rule()]
     for k in range(lim.max_new_surfaces + 1):
         names = [f"S{i}" for i in range(1, n + k + 1)]
         if names:
-            rules.append(f"ref{k} ::= " + " | ".join(_quoted(s) for s in reversed(names)))
+            rules.append(f"ref{k} ::= " + " | ".join(quoted(s) for s in reversed(names)))
             more = f' (" & " half{k}){{0,{lim.max_halfspaces - 1}}}' if lim.max_halfspaces > 1 else ""
             rules.append(f'half{k} ::= ("+" | "-") ref{k}')
             rules.append(f"region{k} ::= half{k}{more}")

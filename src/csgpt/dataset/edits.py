@@ -32,8 +32,8 @@ from csgpt.dataset.build import in_test_split
 from csgpt.dataset.canonical import shifted
 from csgpt.dataset.work import write_atomic
 from csgpt.errors import CsgptError
-from csgpt.script import read_script_file, write_script
-from csgpt.script.edits import edit_answer, edit_prompt
+from csgpt.script import read_script, read_script_file, write_script
+from csgpt.script.edits import change_answer, edit_answer, edit_prompt, surface_changes
 
 __all__ = [
     "EDIT_COLUMNS",
@@ -76,7 +76,8 @@ plainest phrasing and ``instructions`` every phrasing; ``old``, ``new`` and ``pa
 part's parameters) are JSON; ``kept`` names the before part's cells that the after part holds
 unchanged and ``kept_as`` the same cells' names in the after part, in the same order. ``input`` and
 ``output`` are what a model is trained on (:mod:`csgpt.script.edits`: the before part under its
-``# edit:`` line; the cells to remove, then those to add); ``text`` is empty. In the train split
+``# edit:`` line; the surfaces to change where only surfaces move, else the cells to remove, then
+those to add); ``text`` is empty. In the train split
 each phrasing of an instruction is a row of its own."""
 
 
@@ -160,14 +161,23 @@ def connected_order(kept: Sequence[Cell], added: Sequence[Cell]) -> list[int]:
 def training_columns(
     before: Sequence[Cell], after: Sequence[Cell], kept: Sequence[tuple[int, int]], instruction: str
 ) -> dict[str, str]:
-    """A row's ``input``, ``output`` and ``text``: remove the before cells not kept, add the after cells not kept."""
+    """A row's ``input``, ``output`` and ``text``: the surfaces to change, where the edit only moves surfaces;
+    else remove the before cells not kept and add the after cells not kept (:mod:`csgpt.script.edits`)."""
+    before_script = write_script(before)
+    changed = surface_changes(read_script(before_script), read_script(write_script(after)))
+    if changed:
+        return {
+            "input": edit_prompt(before_script, instruction),
+            "output": change_answer(read_script(before_script), changed),
+            "text": "",
+        }
     kept_before, kept_after = {i for i, _ in kept}, {j for _, j in kept}
     removed = [i for i in range(len(before)) if i not in kept_before]
     added = [after[j] for j in range(len(after)) if j not in kept_after]
     remaining = [before[i] for i in sorted(kept_before)]
     ordered = [added[k] for k in connected_order(remaining, added)] if added else []
     return {
-        "input": edit_prompt(write_script(before), instruction),
+        "input": edit_prompt(before_script, instruction),
         "output": edit_answer(before, removed, ordered),
         "text": "",
     }

@@ -1,11 +1,11 @@
 """Whether an edit's answer is a sound part, and how close it is to the edit that was wanted.
 
-:func:`judge_edit` is what every answer must pass: its remove line and added cells read against
-the part, it changes something, and the part after it is a valid part (cells bounded, non-empty,
-none overlapping, all one piece). :func:`score_edit` compares a result with a target edit (an
-edit row of ``csgpt dataset --edits``): whether it is the same part, and which of the cells the
-target keeps it kept exactly. A cell the target keeps and the answer removed is damage to a
-feature the instruction did not name, and is listed by name.
+:func:`judge_edit` is what every answer must pass: its remove line and added cells (or its change
+line and changed surfaces) read against the part, it changes something, and the part after it is
+a valid part (cells bounded, non-empty, none overlapping, all one piece). :func:`score_edit`
+compares a result with a target edit (an edit row of ``csgpt dataset --edits``): whether it is the
+same part, and which of the cells the target keeps it kept exactly. A cell the target keeps and
+the answer removed is damage to a feature the instruction did not name, and is listed by name.
 """
 
 from __future__ import annotations
@@ -53,7 +53,10 @@ def judge_edit(text: str, part: Script) -> EditVerdict:
     cells = answer.cells
     checks = {"parses": True, "changes": sorted(map(cell_key, cells)) != sorted(map(cell_key, part.cells))}
     if not checks["changes"]:
-        why = "it adds back the cells it removes" if answer.removed else "it removes nothing and adds nothing"
+        if answer.changed:
+            why = "it gives the surfaces it changes their old numbers"
+        else:
+            why = "it adds back the cells it removes" if answer.removed else "it removes nothing and adds nothing"
         return EditVerdict(answer, checks, (why,))
     if not cells:
         return EditVerdict(answer, {**checks, "cells_valid": False}, ("it removes every cell",))

@@ -4,11 +4,14 @@ The part (a script or a STEP file) is moved to the origin and written in the scr
 ``# edit: <instruction>`` (:mod:`csgpt.script.edits`), as the edit model saw its training parts.
 The search has two stages, under one time limit:
 
-1. **What to remove.** The model writes remove lines (``# remove: C2 C5``) for the candidates,
-   under a grammar that allows only the part's cell names. Where it would end its answer after the
-   line (the end is its most likely next token), that candidate removes and adds nothing more.
-2. **What to add.** Each other remove line is grown on cell by cell, as a completion is
-   (:func:`csgpt.complete.stepwise.grow_candidates`), against the cells the line keeps.
+1. **What to remove or change.** The model writes first lines for the candidates: remove lines
+   (``# remove: C2 C5``), under a grammar that allows only the part's cell names, or change lines
+   (``# change: S7 S16``), only the part's surface names. Where it would end its answer after a
+   remove line (the end is its most likely next token), that candidate removes and adds nothing more.
+2. **What to add, or the new numbers.** Each other remove line is grown on cell by cell, as a
+   completion is (:func:`csgpt.complete.stepwise.grow_candidates`), against the cells the line
+   keeps. Under a change line, the grammar writes each named surface again with its old numbers and
+   leaves the model only the steps (``z0=10.0 + 5.0``).
 
 Every candidate's answer is then checked whole (:func:`csgpt.edit.checks.judge_edit`) and the
 most likely one that passed is the edit; the cells after it are moved back to the part's frame.
@@ -24,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from csgpt.complete.budget import Deadline, Progress, ProgressCallback
-from csgpt.complete.grammar import GrammarLimits
+from csgpt.complete.grammar import GrammarLimits, number_rules, quoted
 from csgpt.complete.inputs import check_input, read_input, source_name
 from csgpt.complete.model import LoadedModel, load_model
 from csgpt.complete.sampling import MIN_CELL_TOKENS, Sample, decoding_threads, sample_completions
@@ -32,17 +35,28 @@ from csgpt.complete.settings import DecodingConfig
 from csgpt.complete.stepwise import grow_candidates
 from csgpt.csg.aligned import bounding_box
 from csgpt.csg.cells import Cell
+from csgpt.csg.surfaces import parameters
 from csgpt.dataset.canonical import shifted
 from csgpt.edit.checks import EditVerdict, judge_edit
 from csgpt.errors import CsgptError
 from csgpt.script import Script, read_script, write_script
-from csgpt.script.edits import REMOVE_PREFIX, edit_prompt, kept_context, read_remove_line
+from csgpt.script.edits import (
+    CHANGE_PREFIX,
+    REMOVE_PREFIX,
+    edit_prompt,
+    kept_context,
+    read_change_line,
+    read_remove_line,
+)
+from csgpt.script.writer import format_number
 
 __all__ = ["EditCandidate", "EditResult", "default_edit_model_dir", "edit"]
 
 DEFAULT_LIMITS = GrammarLimits()
-REMOVE_LINE_TOKENS = 96
-"""The most tokens a remove line may take (a part of 100 cells named one by one)."""
+FIRST_LINE_TOKENS = 96
+"""The most tokens a remove or change line may take (a part of 100 cells named one by one)."""
+CHANGE_LINE_TOKENS = 48
+"""The most tokens a changed surface's line may take."""
 
 
 def default_edit_model_dir() -> Path:
@@ -55,12 +69,13 @@ class EditCandidate:
     """One answer and what the checks said of it.
 
     Attributes:
-        text: the answer as the model wrote it: the remove line, then the added cells.
+        text: the answer as the model wrote it: the remove line, then the added cells (or the change
+            line, then the changed surfaces).
         log_prob: the model's log-probability of it.
         verdict: the checks' findings.
         stopped: why it stopped unfinished, when it did (it then fails).
-        line_log_prob: that of its remove line (and, for an answer of the line alone, of its end).
-        tokens: the tokens of what it adds after the line.
+        line_log_prob: that of its first line (and, for an answer of a remove line alone, of its end).
+        tokens: the tokens of what it writes after the line.
     """
 
     text: str
@@ -114,6 +129,12 @@ class EditResult:
     def removed(self) -> tuple[str, ...]:
         """The names (in ``before_script``) of the cells the edit removed."""
         return tuple(f"C{i + 1}" for i in self._answer().removed)
+
+    @property
+    def changed(self) -> tuple[str, ...]:
+        """The names (in ``before_script``) of the surfaces the edit gave new numbers (none for a removal)."""
+        names: tuple[str, ...] = self._answer().changed
+        return names
 
     @property
     def cells(self) -> tuple[Cell, ...]:
@@ -222,16 +243,32 @@ def _preference(candidate: EditCandidate) -> tuple[float, float]:
     return candidate.line_log_prob, added / max(1, candidate.tokens)
 
 
-def _remove_grammar(cells: int) -> str:
-    """The grammar of remove lines of a part of ``cells`` cells: ``none``, or cell names ascending, each once."""
+def _first_line_grammar(cells: int, surfaces: Sequence[str]) -> str:
+    """The grammar of an answer's first line: a remove line of a part of ``cells`` cells (``none``, or cell
+    names ascending, each once) or a change line naming some of ``surfaces``."""
     rules = [
-        f'root ::= "{REMOVE_PREFIX} " ("none" | '
+        "root ::= remove | change",
+        f'remove ::= "{REMOVE_PREFIX} " ("none" | '
         + " | ".join(f'"C{i}" after{i}' for i in range(1, cells + 1))
-        + ') "\\n"'
+        + ') "\\n"',
+        f'change ::= "{CHANGE_PREFIX} " surface (" " surface)* "\\n"',
+        "surface ::= " + " | ".join(quoted(name) for name in surfaces),
     ]
     for i in range(1, cells + 1):
         more = " | ".join(f'" C{j}" after{j}' for j in range(i + 1, cells + 1))
         rules.append(f"after{i} ::= ({more})?" if more else f'after{i} ::= ""')
+    return "\n".join(rules) + "\n"
+
+
+def _change_grammar(part: Script, names: Sequence[str], limits: GrammarLimits) -> str:
+    """The grammar of what follows a change line naming ``names``: each surface again, its old numbers
+    written, the model choosing only whether each moves and by how much."""
+    rules = ["root ::= " + " ".join(f"line{k}" for k in range(len(names))), *number_rules(limits)]
+    rules.append('step ::= ("" | " + " integer "." fraction | " - " integer "." fraction)')
+    for k, name in enumerate(names):
+        surface = part.names[name]
+        args = ' ", " '.join(f"{quoted(f'{key}={format_number(v)}')} step" for key, v in parameters(surface).items())
+        rules.append(f'line{k} ::= {quoted(f"{name} = openmc.{type(surface).__name__}(")} {args} ")\\n"')
     return "\n".join(rules) + "\n"
 
 
@@ -253,12 +290,17 @@ def _search(
             f"{loaded.context_length} (with room for its answer): it edits parts of up to about 14 cells, and "
             f"this one has {len(before.cells)}"
         )
-    lines = _remove_lines(loaded, prompt_ids, len(before.cells), decoding, deadline, say)
+    lines = _first_lines(loaded, prompt_ids, before, decoding, deadline, say)
     candidates: list[EditCandidate] = []
     for head, sample, count in lines:
         if deadline.expired:
             break
         line_log_prob = sum(sample.log_probs)
+        if head.startswith(CHANGE_PREFIX):
+            candidates += _changes(
+                loaded, [*prompt_ids, *sample.ids], head, line_log_prob, count, before, decoding, limits, deadline, say
+            )
+            continue
         if sample.finished:  # the model ends its answer after the remove line
             lp = sample.log_prob
             candidates.append(EditCandidate(head, lp, judge_edit(head, before), line_log_prob=lp))
@@ -288,30 +330,70 @@ def _search(
     return candidates
 
 
-def _remove_lines(
+def _changes(
+    loaded: LoadedModel,
+    ids: Sequence[int],
+    head: str,
+    line_log_prob: float,
+    count: int,
+    before: Script,
+    decoding: DecodingConfig,
+    limits: GrammarLimits,
+    deadline: Deadline,
+    say: ProgressCallback,
+) -> list[EditCandidate]:
+    """The answers under one change line: ``count`` samples of the named surfaces' new numbers, each checked."""
+    try:
+        names = read_change_line(head, before)
+    except CsgptError as e:  # a surface named twice: the grammar of the line allows it
+        return [EditCandidate(head, line_log_prob, EditVerdict(None, {"parses": False}), str(e), line_log_prob)]
+    say(Progress(f"changing {' '.join(names)}", seconds_left=deadline.left, time_limit=deadline.seconds))
+    samples = sample_completions(
+        loaded,
+        ids,
+        num=count,
+        temperature=decoding.temperature,
+        max_new_tokens=CHANGE_LINE_TOKENS * len(names),
+        seed=decoding.seed,
+        grammar=loaded.compiler.compile_grammar(_change_grammar(before, names, limits)),
+        deadline=deadline,
+    )
+    found = []
+    for s in samples:
+        text = head + s.text
+        stopped = None if s.finished else "it did not end within the token limit or the time limit"
+        verdict = judge_edit(text, before) if stopped is None else EditVerdict(None, {"parses": False})
+        found.append(EditCandidate(text, line_log_prob + s.log_prob, verdict, stopped, line_log_prob, len(s.ids)))
+    return found
+
+
+def _first_lines(
     loaded: LoadedModel,
     prompt_ids: Sequence[int],
-    cells: int,
+    before: Script,
     decoding: DecodingConfig,
     deadline: Deadline,
     say: ProgressCallback,
 ) -> list[tuple[str, Sample, int]]:
-    """The distinct remove lines sampled, each with its sample and how many candidates drew it, the most likely first.
+    """The distinct first lines sampled (remove or change lines), each with its sample and how many
+    candidates drew it, the most likely first.
 
-    A line's sample counts as finished when the model would more likely end its answer after it than not.
+    A remove line's sample counts as finished when the model would more likely end its answer after
+    it than not.
     """
 
     def tick() -> None:
-        say(Progress("choosing the cells to remove", seconds_left=deadline.left, time_limit=deadline.seconds))
+        say(Progress("choosing what to remove or change", seconds_left=deadline.left, time_limit=deadline.seconds))
 
     tick()
-    grammar = loaded.compiler.compile_grammar(_remove_grammar(cells))
+    surfaces = sorted(before.names, key=lambda n: int(n[1:]))
+    grammar = loaded.compiler.compile_grammar(_first_line_grammar(len(before.cells), surfaces))
     samples = sample_completions(
         loaded,
         prompt_ids,
         num=decoding.num_candidates,
         temperature=decoding.temperature,
-        max_new_tokens=REMOVE_LINE_TOKENS,
+        max_new_tokens=FIRST_LINE_TOKENS,
         seed=decoding.seed,
         grammar=grammar,
         deadline=deadline,
@@ -327,6 +409,9 @@ def _remove_lines(
     lines = []
     for text in sorted(counts, key=lambda t: -sum(first[t].log_probs)):
         s = first[text]
+        if text.startswith(CHANGE_PREFIX):
+            lines.append((text, s, counts[text]))
+            continue
         end = _end_log_prob(loaded, [*prompt_ids, *s.ids])
         lines.append((text, Sample(s.ids, s.pieces, s.log_probs, end, end > math.log(0.5)), counts[text]))
     return lines

@@ -45,6 +45,7 @@ def edit_report(result: EditResult) -> dict[str, Any]:
     }
     if result.passed:
         report["removed"] = list(result.removed)
+        report["changed_surfaces"] = list(result.changed)
         report["added_cells"] = len(result.added)
         report["cells_before"], report["cells_after"] = len(result.before.cells), len(result.cells)
     return report

@@ -29,12 +29,14 @@ class EditOutcome:
         after: the part after the edit, in the part's own frame (kept cells, then added ones), or ``None``.
         after_script: its script, or ``None``.
         kept: how many of ``after``'s cells were kept from the part (the rest were added).
-        removed: the names of the part's cells that the edit removed (``C2``).
+        removed: the names of the part's cells that the edit removed (``C2``); for a change, those
+            that use a changed surface.
         candidates: each answer's log-probability, its remove line, whether it passed, and its problems.
         why_none: why no answer passed, when none did.
         model: the folder of the model that edited it.
         timed_out: whether the time limit stopped the search.
         seconds: how long the search took.
+        changed: the names of the surfaces the edit gave new numbers (``S7``), for a change.
     """
 
     instruction: str
@@ -47,6 +49,7 @@ class EditOutcome:
     model: str | None = None
     timed_out: bool = False
     seconds: float | None = None
+    changed: tuple[str, ...] = ()
 
     @property
     def passed(self) -> bool:
@@ -155,6 +158,7 @@ class Editor:
             len(result.kept),
             tuple(result.removed),
             candidates,
+            changed=tuple(result.changed),
             model=model,
             timed_out=timed_out,
             seconds=seconds,
