@@ -102,9 +102,23 @@ def add_parser(sub: Any) -> None:
         "into the same -o folder as --edits, its shards and removals.json sit beside those of the triples",
     )
     p.add_argument(
-        "--removal-max-cells", type=int, metavar="N", help="with --removals: leave out parts of more than N cells"
+        "--holes",
+        action="store_true",
+        help="write edit rows instead of each part's holes and pins (axis-aligned cylinders) made wider or "
+        "narrower or moved, each change checked; into the same -o folder, as holes.json and its shards",
     )
-    p.add_argument("--removals-per-part", type=int, metavar="N", help="with --removals: at most N removals of one part")
+    p.add_argument(
+        "--removal-max-cells",
+        type=int,
+        metavar="N",
+        help="with --removals or --holes: leave out parts of more than N cells",
+    )
+    p.add_argument(
+        "--removals-per-part",
+        type=int,
+        metavar="N",
+        help="with --removals or --holes: at most N edits of one part",
+    )
     p.add_argument("--workers", type=int, default=2, help="processes for the per-part work")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_dataset_options(p)
@@ -121,7 +135,7 @@ def add_parser(sub: Any) -> None:
 def run_dataset(args: argparse.Namespace) -> int:
     from csgpt.dataset.build import build_dataset
 
-    if args.edits or args.removals:
+    if args.edits or args.removals or args.holes:
         return _run_edits(args)
     sources = parse_sources(args.parts, args.weight, args.licence)
     summary = build_dataset(sources, args.output, _dataset_options(args, args.workers), not args.no_progress)
@@ -132,44 +146,49 @@ def run_dataset(args: argparse.Namespace) -> int:
 def _run_edits(args: argparse.Namespace) -> int:
     from csgpt.dataset.edits import EditRows, write_edit_dataset, write_edit_rows
 
-    if args.edits and args.removals:
-        raise SystemExit("csgpt dataset: give --edits or --removals, not both (both may write into one -o DIR)")
+    if bool(args.edits) + args.removals + args.holes > 1:
+        raise SystemExit(
+            "csgpt dataset: give one of --edits, --removals and --holes (each may write into the same -o DIR)"
+        )
     if args.edits:
         if len(args.parts) != 1 or "=" in args.parts[0]:
             raise SystemExit("csgpt dataset --edits: give the one DIR the triples were converted into")
         summary = write_edit_dataset(args.parts[0], args.edits, args.output, args.test_percent)
     else:
         from csgpt.annotate.describe import describe
+        from csgpt.dataset.holes import hole_rows
         from csgpt.dataset.removals import removal_rows
 
         rows: dict[str, list[dict[str, object]]] = {"train": [], "test": []}
         failed: list[dict[str, object]] = []
         for spec in args.parts:
             name, _, folder = spec.rpartition("=")
-            built = removal_rows(
-                folder,
-                describe,
-                args.test_percent,
-                source=name or "part",
-                max_cells=args.removal_max_cells,
-                per_part=args.removals_per_part,
-            )
+            options = {
+                "source": name or "part",
+                "max_cells": args.removal_max_cells,
+                "per_part": args.removals_per_part,
+            }
+            if args.holes:
+                built = hole_rows(folder, args.test_percent, **options)
+            else:
+                built = removal_rows(folder, describe, args.test_percent, **options)
             for split, found in built.rows.items():
                 rows[split].extend(found)
             failed.extend(built.failed)
+        kind = "holes" if args.holes else "removals"
         about = {
             "parts": args.parts,
-            "removals": True,
+            kind: True,
             "test_percent": args.test_percent,
             "max_cells": args.removal_max_cells,
             "per_part": args.removals_per_part,
         }
-        summary = write_edit_rows(EditRows(rows, failed), args.output, about, name="removals")
+        summary = write_edit_rows(EditRows(rows, failed), args.output, about, name=kind)
     rows_said = ", ".join(f"{k} {v}" for k, v in summary.rows.items())
     failed_said = ", ".join(f"{k} {v}" for k, v in summary.failed.items()) or "none"
     cells = sum(k["before_cells"] for k in summary.kept.values())
     kept = sum(k["kept"] for k in summary.kept.values())
-    record = "edits.json" if args.edits else "removals.json"
+    record = "edits.json" if args.edits else "holes.json" if args.holes else "removals.json"
     print(
         f"edit rows: {rows_said}; left out: {failed_said} ({record} says why); before cells kept unchanged: {kept} "
         f"of {cells}; written to {args.output}"

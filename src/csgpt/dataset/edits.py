@@ -300,7 +300,14 @@ def _reason_kind(reason: str) -> str:
     """A reason without the file names and details: what the summary counts."""
     if reason.startswith("not made"):
         return "not made"
-    for kind in ("was rejected", "not converted yet", "same cells", "nothing to remove", "more cells than"):
+    for kind in (
+        "was rejected",
+        "not converted yet",
+        "same cells",
+        "nothing to remove",
+        "no hole or pin",
+        "more cells than",
+    ):
         if kind in reason:
             return kind
     return "unreadable"
