@@ -1,27 +1,30 @@
 #!/bin/bash
 # How the shipped edit model (src/csgpt/models/edit) is made: edit triples of the generator's
-# families, removals of real parts' features, then the shipped no-text completion model fine-tuned
-# on both (it already writes cells; the edit rows teach it the remove line and the instruction).
+# families, removals of real parts' features, real parts' holes and pins made wider, narrower or
+# moved, then the shipped no-text completion model fine-tuned on all three (it already writes cells;
+# the edit rows teach it the remove and change lines and the instruction).
 # Needs `make real-parts` (kept in build/real-parts/). On 2 CPU cores: triples and their conversion
-# (about 15 minutes), the rows (5 minutes), the training at one thread (about 60 minutes), the
+# (about 15 minutes), the rows (5 minutes), the training at one thread (about 25 minutes), the
 # evaluation (about 20 minutes).
 #
 #   bash scripts/train-edit-model.sh [WORK_DIR]
 set -euo pipefail
 WORK=${1:-build/edit-recipe}
 BIN=${BIN:-.venv/bin}
-STEPS=${STEPS:-6000}
+STEPS=${STEPS:-4000}
 
 make real-parts
 "$BIN/csgpt" synth --edits -n 1500 -o "$WORK/triples" --seed 0
 "$BIN/csgpt" convert "$WORK/triples" -o "$WORK/triple-parts" --workers 2
-# One folder, two kinds of rows: the triples' (edits.json) and the removals' (removals.json).
+# One folder, three kinds of rows: the triples' (edits.json), the removals' (removals.json), the holes' (holes.json).
 "$BIN/csgpt" dataset "$WORK/triple-parts" --edits "$WORK/triples/edits.jsonl" -o "$WORK/data"
 "$BIN/csgpt" dataset mfcad=build/real-parts/mfcad kicad=build/real-parts/kicad abc=build/real-parts/abc-large \
     --removals --removal-max-cells 14 --removals-per-part 3 -o "$WORK/data"
+"$BIN/csgpt" dataset kicad=build/real-parts/kicad abc=build/real-parts/abc-large mfcad=build/real-parts/mfcad \
+    --holes --removal-max-cells 14 --removals-per-part 3 -o "$WORK/data"
 
 "$BIN/csgpt" train "$WORK/data" -o "$WORK/model" --preset tiny --base-model src/csgpt/models/no-text --no-text \
     --max-steps "$STEPS" --lr 0.001 --warmup-steps 100 --threads 1
 
-"$BIN/csgpt" evaluate --task edit --model "$WORK/model" --data "$WORK/data" --limit 150 -o "$WORK/eval"
+"$BIN/csgpt" evaluate --task edit --model "$WORK/model" --data "$WORK/data" -o "$WORK/eval"
 "$BIN/python" -m csgpt.evaluate.ship "$WORK/model" src/csgpt/models/edit --edit-evaluation "$WORK/eval"

@@ -30,11 +30,11 @@ def test_each_hole_is_made_wider_or_narrower_and_moved_and_every_result_is_sound
     volume = sum(check_cells(cells).volumes)
     edits = list(hole_edits(cells, "bracket"))
     assert [(kind, parameter) for kind, parameter, _, _ in edits] == [
-        ("hole_diameter", "S7.r"),
+        ("resize_hole", "S7.r"),
         ("move_hole", "S7.x0"),
-        ("hole_diameter", "S8.r"),
+        ("resize_hole", "S8.r"),
         ("move_hole", "S8.y0"),
-        ("hole_diameter", "S11.r"),
+        ("resize_hole", "S11.r"),
         ("move_hole", "S11.z0"),
     ]
     for kind, _, after, phrasings in edits:

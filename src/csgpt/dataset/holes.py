@@ -10,7 +10,7 @@ first of :data:`STEPS` that leaves a valid part (cells bounded and non-empty, no
 piece; a move also keeps the part's volume, so a hole is not moved into an edge). The rows have
 the columns of :mod:`csgpt.dataset.edits`; their answers are changes
 (:func:`csgpt.script.edits.change_answer`). The family is the part's source, the kind
-``hole_diameter``, ``move_hole``, ``pin_diameter`` or ``move_pin``.
+``resize_hole``, ``move_hole``, ``resize_pin`` or ``move_pin`` (:data:`HOLE_KINDS`).
 
 The split is by the part id's hash, as the completion pairs' and the removals' are.
 """
@@ -36,7 +36,9 @@ from csgpt.errors import CsgptError
 from csgpt.script import read_script, write_script
 from csgpt.script.writer import DECIMALS, format_number
 
-__all__ = ["hole_edits", "hole_rows", "holes"]
+__all__ = ["HOLE_KINDS", "hole_edits", "hole_rows", "holes"]
+
+HOLE_KINDS = ("resize_hole", "move_hole", "resize_pin", "move_pin")
 
 STEPS = (0.5, 1.0, 2.0, 0.2, 0.1)
 """The sizes of an edit tried, in millimetres: of a diameter, or of a move (a connector's pins are
@@ -102,7 +104,7 @@ def hole_edits(cells: tuple[Cell, ...], seed: str) -> Iterator[tuple[str, str, t
         draw = int(hashlib.sha256(f"{seed}~{hole}".encode()).hexdigest(), 16)
         across = ACROSS[type(hole)][draw >> 1 & 1]
         for kind, parameter, way in (
-            (f"{word}_diameter", "r", 1 if draw & 1 else -1),
+            (f"resize_{word}", "r", 1 if draw & 1 else -1),
             (f"move_{word}", across, 1 if draw >> 2 & 1 else -1),
         ):
             old = getattr(hole, parameter)

@@ -1,6 +1,6 @@
 """Measuring an edit model on held-out edits: valid, exact, cells kept, damage, seconds.
 
-Each row of the split (``csgpt dataset --edits`` and ``--removals`` rows; the test split holds
+Each row of the split (``csgpt dataset --edits``, ``--removals`` and ``--holes`` rows; the test split holds
 before parts whose family parameters, or part ids, training never saw) is edited by its plainest
 instruction and scored against its after part (:func:`csgpt.edit.checks.score_edit`):
 
@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from csgpt.complete.settings import DecodingConfig
+from csgpt.dataset.holes import HOLE_KINDS
 from csgpt.errors import CsgptError
 from csgpt.evaluate.report import markdown_table, number_text
 from csgpt.evaluate.summary import quantile
@@ -33,6 +34,9 @@ FAMILY_EDITS = "family edits"
 """The group of the triples' edits: a parameter of a generator's family changed (``csgpt synth --edits``)."""
 REMOVALS = "removals"
 """The group of the removals: one feature's cell removed from a part, real ones among them (``--removals``)."""
+HOLES = "holes and pins"
+"""The group of the hole edits: one hole or pin of a part made wider, narrower or moved, real ones among them
+(``--holes``)."""
 
 __all__ = ["EditEvaluateOptions", "evaluate_edits", "report_lines", "summarize_edits"]
 
@@ -63,7 +67,8 @@ def _rows(data_dir: Path, options: EditEvaluateOptions) -> list[dict[str, Any]]:
 
 
 def summarize_edits(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
-    """The figures over records: overall, by group (:data:`FAMILY_EDITS`, :data:`REMOVALS`) and by ``family/kind``."""
+    """The figures over records: overall, by group (:data:`FAMILY_EDITS`, :data:`REMOVALS`, :data:`HOLES`) and by
+    ``family/kind``."""
 
     def figures(group: Sequence[dict[str, Any]]) -> dict[str, Any]:
         seconds = sorted(r["seconds"] for r in group)
@@ -85,7 +90,8 @@ def summarize_edits(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
     groups: dict[str, list[dict[str, Any]]] = {}
     for r in records:
         kinds.setdefault(f"{r['family']}/{r['kind']}", []).append(r)
-        groups.setdefault(REMOVALS if r["kind"] == "remove_cell" else FAMILY_EDITS, []).append(r)
+        group = REMOVALS if r["kind"] == "remove_cell" else HOLES if r["kind"] in HOLE_KINDS else FAMILY_EDITS
+        groups.setdefault(group, []).append(r)
     return {
         **figures(records),
         "by_group": {k: figures(v) for k, v in sorted(groups.items())},
