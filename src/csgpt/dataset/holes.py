@@ -18,7 +18,6 @@ The split is by the part id's hash, as the completion pairs' and the removals' a
 from __future__ import annotations
 
 import hashlib
-import json
 import math
 from collections.abc import Iterator
 from dataclasses import replace
@@ -29,9 +28,8 @@ from csgpt.cad.checks import check_cells
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import Surface, XCylinder, YCylinder, ZCylinder
 from csgpt.dataset.build import in_test_split
-from csgpt.dataset.canonical import at_origin
-from csgpt.dataset.edits import EditRows, kept_cells, training_columns
-from csgpt.dataset.units import Skipped, load_parts
+from csgpt.dataset.edits import EditRows
+from csgpt.dataset.part_edits import edit_row, parts_to_edit
 from csgpt.errors import CsgptError
 from csgpt.script import read_script, write_script
 from csgpt.script.writer import DECIMALS, format_number
@@ -141,14 +139,9 @@ def hole_rows(
     Raises:
         CsgptError: the folder has no manifest.
     """
-    skipped: list[Skipped] = []
     rows: dict[str, list[dict[str, Any]]] = {"train": [], "test": []}
     failed: list[dict[str, Any]] = []
-    for pid, found in load_parts(parts_dir, skipped):
-        cells = at_origin(found)
-        if max_cells is not None and len(cells) > max_cells:
-            failed.append({"edit_id": pid, "reason": f"more cells than {max_cells}: {len(cells)}"})
-            continue
+    for pid, cells in parts_to_edit(parts_dir, max_cells, failed):
         try:
             edits = list(hole_edits(cells, pid))
         except (CsgptError, ValueError, ArithmeticError) as e:
@@ -160,28 +153,6 @@ def hole_rows(
             edits = sorted(edits, key=lambda e: hashlib.sha256(f"{pid}~{e[1]}".encode()).hexdigest())[:per_part]
         split = "test" if in_test_split(pid, test_percent) else "train"
         for kind, parameter, after, instructions in edits:
-            kept = kept_cells(cells, after)
-            rows[split].append(
-                {
-                    "edit_id": f"{pid}~{kind}-{parameter}",
-                    "family": source,
-                    "kind": kind,
-                    "parameter": parameter,
-                    "old": "null",
-                    "new": "null",
-                    "instruction": instructions[0],
-                    "instructions": list(instructions),
-                    "before": write_script(cells),
-                    "after": write_script(after),
-                    "before_cells": len(cells),
-                    "after_cells": len(after),
-                    "kept": [f"C{i + 1}" for i, _ in kept],
-                    "kept_as": [f"C{j + 1}" for _, j in kept],
-                    "params": json.dumps({"part_id": pid}),
-                    "before_part_id": pid,
-                    "after_part_id": "",
-                    **training_columns(cells, after, kept, instructions[0]),
-                }
-            )
-    failed[:0] = [{"edit_id": s.part_id, "reason": s.reason} for s in skipped]
+            edit_id = f"{pid}~{kind}-{parameter}"
+            rows[split].append(edit_row(edit_id, pid, source, kind, parameter, cells, after, instructions))
     return EditRows(rows, failed)

@@ -16,7 +16,6 @@ The split is by the part id's hash, as the completion pairs' is, so a part is on
 from __future__ import annotations
 
 import hashlib
-import json
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -25,11 +24,9 @@ from csgpt.cad.checks import check_cells
 from csgpt.csg.aligned import bounding_box
 from csgpt.csg.cells import Cell
 from csgpt.dataset.build import in_test_split
-from csgpt.dataset.canonical import at_origin
-from csgpt.dataset.edits import EditRows, training_columns
-from csgpt.dataset.units import Skipped, load_parts
+from csgpt.dataset.edits import EditRows
+from csgpt.dataset.part_edits import edit_row, parts_to_edit
 from csgpt.errors import CsgptError
-from csgpt.script import write_script
 
 __all__ = ["Describe", "removable_cells", "removal_rows"]
 
@@ -87,14 +84,9 @@ def removal_rows(
     Raises:
         CsgptError: the folder has no manifest.
     """
-    skipped: list[Skipped] = []
     rows: dict[str, list[dict[str, Any]]] = {"train": [], "test": []}
     failed: list[dict[str, Any]] = []
-    for pid, found in load_parts(parts_dir, skipped):
-        cells = at_origin(found)
-        if max_cells is not None and len(cells) > max_cells:
-            failed.append({"edit_id": pid, "reason": f"more cells than {max_cells}: {len(cells)}"})
-            continue
+    for pid, cells in parts_to_edit(parts_dir, max_cells, failed):
         try:
             removable = removable_cells(cells)
             if per_part is not None:
@@ -109,31 +101,10 @@ def removal_rows(
         said = list(words.values())
         for i in removable:
             text = words[i] + (f" at {_centre(cells[i])}" if said.count(words[i]) > 1 else "")
-            rest = [k for k in range(len(cells)) if k != i]
-            instructions = list(_phrasings(text))
-            rows[split].append(
-                {
-                    "edit_id": f"{pid}~remove-C{i + 1}",
-                    "family": source,
-                    "kind": "remove_cell",
-                    "parameter": f"C{i + 1}",
-                    "old": json.dumps(f"C{i + 1}"),
-                    "new": "null",
-                    "instruction": instructions[0],
-                    "instructions": instructions,
-                    "before": write_script(cells),
-                    "after": write_script([cells[k] for k in rest]),
-                    "before_cells": len(cells),
-                    "after_cells": len(rest),
-                    "kept": [f"C{k + 1}" for k in rest],
-                    "kept_as": [f"C{n + 1}" for n in range(len(rest))],
-                    "params": json.dumps({"part_id": pid}),
-                    "before_part_id": pid,
-                    "after_part_id": "",
-                    **training_columns(
-                        cells, [cells[k] for k in rest], list(zip(rest, range(len(rest)))), instructions[0]
-                    ),
-                }
+            after = [c for k, c in enumerate(cells) if k != i]
+            name = f"C{i + 1}"
+            row = edit_row(
+                f"{pid}~remove-{name}", pid, source, "remove_cell", name, cells, after, _phrasings(text), name
             )
-    failed[:0] = [{"edit_id": s.part_id, "reason": s.reason} for s in skipped]
+            rows[split].append(row)
     return EditRows(rows, failed)
