@@ -8,6 +8,7 @@ from csgpt.annotate.describe import describe
 from csgpt.complete.settings import DecodingConfig
 from csgpt.dataset.edits import write_edit_rows
 from csgpt.dataset.removals import removal_rows
+from csgpt.errors import CsgptError
 from csgpt.examples import EXAMPLES
 from tests.helpers import write_parts_dir
 
@@ -37,3 +38,11 @@ def test_edits_are_scored_and_their_figures_go_into_the_model_card(tmp_path):
     card = json.loads((shipped / "csgpt.json").read_text())
     assert card["task"] == "edit" and card["edit_evaluation"]["edits"] == 2
     assert "`csgpt evaluate --task edit`" in (shipped / "README.md").read_text()
+    other = EditEvaluateOptions(limit=2, decoding=options.decoding, phrasing=1)  # "take off the ...", not "remove"
+    with pytest.raises(CsgptError, match="holds another run's edits"):
+        evaluate_edits(None, data, tmp_path / "eval", other, progress=False)
+    evaluate_edits(None, data, tmp_path / "eval-1", other, progress=False)
+    said = [
+        json.loads(line)["instruction"] for line in (tmp_path / "eval-1" / "records.jsonl").read_text().splitlines()
+    ]
+    assert len(said) == 2 and all(s.startswith("take off the ") for s in said)

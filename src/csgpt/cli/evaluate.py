@@ -51,6 +51,14 @@ def add_parser(sub: Any) -> None:
         metavar="NAME",
         help="only the pairs of this source (mfcad, abc, kicad, synthetic) or kind (real, synthetic); may be repeated",
     )
+    p.add_argument(
+        "--instruction-phrasing",
+        type=int,
+        default=0,
+        metavar="N",
+        help="with --task edit: edit by each instruction's phrasing N (0: the plainest, the default; an edit of "
+        "fewer phrasings uses its last)",
+    )
     add_config_flags(p.add_argument_group("decoding (of every pair)"), DecodingConfig, d.decoding)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
@@ -83,7 +91,10 @@ def _run_edits(args: argparse.Namespace) -> int:
 
     if args.text_model or args.sources:
         raise SystemExit("csgpt evaluate --task edit: --text-model and --source are for completions")
-    options = EditEvaluateOptions(args.split, args.limit, DecodingConfig(**given_fields(args, DecodingConfig)))
+    if args.instruction_phrasing < 0:
+        raise SystemExit("csgpt evaluate: --instruction-phrasing must be 0 or more")
+    decoding = DecodingConfig(**given_fields(args, DecodingConfig))
+    options = EditEvaluateOptions(args.split, args.limit, decoding, args.instruction_phrasing)
     summary = evaluate_edits(args.model, args.data, args.output, options, progress=not args.no_progress)
     print("\n".join(report_lines(summary)))
     print(f"wrote {args.output}/report.md")

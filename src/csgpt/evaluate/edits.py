@@ -2,7 +2,7 @@
 
 Each row of the split (``csgpt dataset --edits``, ``--removals`` and ``--holes`` rows; the test split holds
 before parts whose family parameters, or part ids, training never saw) is edited by its plainest
-instruction and scored against its after part (:func:`csgpt.edit.checks.score_edit`):
+instruction (or another phrasing of it) and scored against its after part (:func:`csgpt.edit.checks.score_edit`):
 
 * **valid**: an answer passed every check of :data:`csgpt.edit.checks.EDIT_CHECKS`;
 * **exact**: the result is the after part, cell for cell;
@@ -43,11 +43,13 @@ __all__ = ["EditEvaluateOptions", "evaluate_edits", "report_lines", "summarize_e
 
 @dataclass(frozen=True)
 class EditEvaluateOptions:
-    """What to measure: the split, how many edits (drawn with the decoding seed), the decoding settings."""
+    """What to measure: the split, how many edits (drawn with the decoding seed), the decoding settings, and which
+    phrasing of each instruction (0: the plainest; an edit of fewer phrasings takes its last)."""
 
     split: str = "test"
     limit: int | None = None
     decoding: DecodingConfig = field(default_factory=DecodingConfig)
+    phrasing: int = 0
 
 
 def _rows(data_dir: Path, options: EditEvaluateOptions) -> list[dict[str, Any]]:
@@ -148,17 +150,24 @@ def evaluate_edits(
         from tqdm import tqdm
 
         bar = tqdm(total=len(rows), desc="evaluate --task edit", unit="edit", initial=len(done))
+    said = {row["edit_id"]: row["instructions"][min(options.phrasing, len(row["instructions"]) - 1)] for row in rows}
+    other = next((r for k, r in done.items() if k in said and r["instruction"] != said[k]), None)
+    if other is not None:
+        raise CsgptError(
+            f"{path} holds another run's edits (instruction {other['instruction']!r}, not {said[other['edit_id']]!r}): "
+            "give another -o folder"
+        )
     with path.open("a") as f:
         for row in rows:
             if row["edit_id"] in done:
                 continue
-            result = edit(row["before"], row["instruction"], loaded, options.decoding)
+            result = edit(row["before"], said[row["edit_id"]], loaded, options.decoding)
             score = score_edit(result.cells if result.passed else None, row)
             record = {
                 "edit_id": row["edit_id"],
                 "family": row["family"],
                 "kind": row["kind"],
-                "instruction": row["instruction"],
+                "instruction": said[row["edit_id"]],
                 "valid": result.passed,
                 "exact": score.exact,
                 "kept": score.kept,
@@ -182,6 +191,7 @@ def evaluate_edits(
         "model": str(loaded.folder),
         "data": str(data_dir),
         "split": options.split,
+        "phrasing": options.phrasing,
         "decoding": options.decoding.to_dict(),
         **summarize_edits(records),
     }
