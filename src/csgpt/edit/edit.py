@@ -342,22 +342,29 @@ def _changes(
     deadline: Deadline,
     say: ProgressCallback,
 ) -> list[EditCandidate]:
-    """The answers under one change line: ``count`` samples of the named surfaces' new numbers, each checked."""
+    """The answers under one change line: the greedy one and ``count`` samples of the named surfaces' new
+    numbers, each checked."""
     try:
         names = read_change_line(head, before)
     except CsgptError as e:  # a surface named twice: the grammar of the line allows it
         return [EditCandidate(head, line_log_prob, EditVerdict(None, {"parses": False}), str(e), line_log_prob)]
     say(Progress(f"changing {' '.join(names)}", seconds_left=deadline.left, time_limit=deadline.seconds))
-    samples = sample_completions(
-        loaded,
-        ids,
-        num=count,
-        temperature=decoding.temperature,
-        max_new_tokens=CHANGE_LINE_TOKENS * len(names),
-        seed=decoding.seed,
-        grammar=loaded.compiler.compile_grammar(_change_grammar(before, names, limits)),
-        deadline=deadline,
-    )
+    grammar = loaded.compiler.compile_grammar(_change_grammar(before, names, limits))
+    samples = []
+    # The greedy answer first: the most likely step of each number, so that several surfaces moved
+    # together (a plate's top and the bosses on it) move alike; then the sampled ones.
+    for temperature, num in ((0.0, 1), (decoding.temperature, count)):
+        if temperature == 0.0 or decoding.temperature > 0:
+            samples += sample_completions(
+                loaded,
+                ids,
+                num=num,
+                temperature=temperature,
+                max_new_tokens=CHANGE_LINE_TOKENS * len(names),
+                seed=decoding.seed,
+                grammar=grammar,
+                deadline=deadline,
+            )
     found = []
     for s in samples:
         text = head + s.text
