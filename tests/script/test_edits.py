@@ -105,6 +105,7 @@ def test_a_change_that_does_not_read_is_refused_with_its_place():
         ("# change: S6\nS6 = openmc.XPlane(x0=5.0 + 2.0)\n", "as openmc.ZPlane"),
         ("# change: S6\nS7 = openmc.ZPlane(z0=5.0 + 2.0)\n", "write S6 again"),
         ("# change: S6\nS6 = openmc.ZPlane(z0=5.0 * 2.0)\n", "z0=<number>"),
+        ("# change: S6\nS6 = openmc.ZPlane(z0=5.0 + \u0663.0)\n", "z0=<number>"),  # an Arabic-Indic 3
         ("# change: S7\nS7 = openmc.ZCylinder(x0=5.0, y0=5.0)\n", "takes x0, y0, r"),
         ("# change: S7\nS7 = openmc.ZCylinder(x0=5.0, y0=5.0, r=2.0 - 3.0)\n", "radius must be positive"),
         ("# change: S6\nS6 = openmc.ZPlane(z0=5.0)\nC3 = openmc.Cell(region=-S6)\n", "writes 2 lines"),

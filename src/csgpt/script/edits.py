@@ -178,8 +178,8 @@ def surface_changes(before: Script, after: Script) -> dict[str, Surface] | None:
 
 
 _NUMBER = r"-?\d+(?:\.\d+)?"
-_VALUE = re.compile(rf"({_NUMBER})(?: ([+-]) (\d+(?:\.\d+)?))?")
-_CHANGED_SURFACE = re.compile(r"(S[1-9][0-9]*) = openmc\.(\w+)\((.*)\)")
+_VALUE = re.compile(rf"({_NUMBER})(?: ([+-]) (\d+(?:\.\d+)?))?", re.ASCII)  # ASCII: no other script's digits
+_CHANGED_SURFACE = re.compile(r"(S[1-9][0-9]*) = openmc\.(\w+)\((.*)\)", re.ASCII)
 
 
 def read_change_line(line: str, part: Script) -> tuple[str, ...]:
