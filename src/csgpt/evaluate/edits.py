@@ -11,6 +11,9 @@ instruction (or another phrasing of it) and scored against its after part (:func
 * **damaged**: edits whose result lost a cell the after part keeps, one the instruction did not name;
 * **seconds**: of the search, p50, p95 and max.
 
+An edit whose part the model refuses (its prompt longer than the model reads) counts as no valid
+answer, with the reason in its record.
+
 Records go to ``records.jsonl`` as each edit is done, and a run given the same command continues;
 ``report.json`` and ``report.md`` hold the figures, overall and by edit kind.
 """
@@ -161,23 +164,26 @@ def evaluate_edits(
         for row in rows:
             if row["edit_id"] in done:
                 continue
-            result = edit(row["before"], said[row["edit_id"]], loaded, options.decoding)
-            score = score_edit(result.cells if result.passed else None, row)
+            try:
+                result = edit(row["before"], said[row["edit_id"]], loaded, options.decoding)
+            except CsgptError as e:  # a part the model cannot read (too long a prompt): no answer, counted
+                result, refused = None, str(e)
+            score = score_edit(result.cells if result is not None and result.passed else None, row)
             record = {
                 "edit_id": row["edit_id"],
                 "family": row["family"],
                 "kind": row["kind"],
                 "instruction": said[row["edit_id"]],
-                "valid": result.passed,
+                "valid": result is not None and result.passed,
                 "exact": score.exact,
                 "kept": score.kept,
                 "to_keep": score.to_keep,
                 "damaged": list(score.damaged),
-                "seconds": round(result.seconds, 3),
-                "timed_out": result.timed_out,
-                "answer": result.best.text if result.best else None,
+                "seconds": round(result.seconds, 3) if result is not None else 0.0,
+                "timed_out": result is not None and result.timed_out,
+                "answer": result.best.text if result is not None and result.best else None,
                 "target": row["output"],
-                "why_none": result.why_none() or None,
+                "why_none": (result.why_none() or None) if result is not None else refused,
             }
             f.write(json.dumps(record) + "\n")
             f.flush()
