@@ -64,13 +64,23 @@ def _evaluation(folders: Sequence[Path], tag: str) -> dict[str, Any]:
     return out
 
 
+def _lineage(base: str | None) -> str:
+    """What the base model was itself fine-tuned from, as its own card says (``" (itself from X)"``), or ""."""
+    if base is None or not (Path(base) / "csgpt.json").is_file():
+        return ""
+    before = json.loads((Path(base) / "csgpt.json").read_text()).get("config", {}).get("base_model")
+    return f" (itself fine-tuned from `{before}`)" if before else ""
+
+
 def _about(card: dict[str, Any]) -> list[str]:
     if card.get("task") == "edit":
         return [
             "# csgpt default model: edit",
             "",
-            f"A Llama-style causal LM fine-tuned with `csgpt train` from `{card['config'].get('base_model')}` on edit",
-            "rows (`csgpt dataset --edits`, `--removals`); `csgpt edit` uses it when no `--model` is given.",
+            f"A Llama-style causal LM fine-tuned with `csgpt train` from `{card['config'].get('base_model')}`"
+            + _lineage(card["config"].get("base_model")),
+            "on edit rows (`csgpt dataset --edits`, `--removals`, `--holes`); `csgpt edit` uses it when no `--model`",
+            "is given.",
         ]
     return [
         f"# csgpt default model: {'text' if card['prompt']['with_text'] else 'no text'}",
