@@ -502,7 +502,9 @@ def test_the_shipped_edit_model_edits_a_part_through_the_api(real_edit_model):
     from csgpt.dataset.canonical import shifted
 
     # Away from the origin, where the model sees parts: the result comes back in the part's own frame.
-    part = read_script(write_script(shifted(EXAMPLES["boss_plate"]().cells, (50.0, -20.0, 5.0)))).cells
+    # The pillow block of the edit examples: a part of a family as GEOUNED cuts it, its boss C1.
+    pillow = read_script((HOSTILE.parent / "edit" / "pillow_block.py").read_text()).cells
+    part = read_script(write_script(shifted(pillow, (50.0, -20.0, 5.0)))).cells
     body = {"script": write_script(part), "instruction": "remove the boss", "num_candidates": 3, "time_limit": 5}
     with TestClient(create_app(model="/nonexistent/model", edit_model=real_edit_model)) as client:
         health = client.get("/api/health").json()
@@ -512,17 +514,17 @@ def test_the_shipped_edit_model_edits_a_part_through_the_api(real_edit_model):
             assert job["status"] == "done", job["error"]
             result = job["result"]
             assert result["kind"] == "edit" and result["instruction"] == "remove the boss"
-            assert result["cells"]["before"] == 2 and result["seconds"] is not None
+            assert result["cells"]["before"] == 4 and result["seconds"] is not None
             assert result["meshes"]["before"]["box"][0] == pytest.approx(bounding_box(part)[0], abs=0.01)
             if result["passed"]:
                 break
             assert result["why_none"] and result["meshes"]["after"] is None and result["downloads"] == []
-    assert result["passed"], result["why_none"]  # removing a plate's one boss is within the shipped model
-    assert result["removed"] == ["C2"]  # the boss; the plate is kept
+    assert result["passed"], result["why_none"]  # removing the pillow block's boss is within the shipped model
+    assert result["removed"] == ["C1"]  # the boss; the housing and plinth are kept
     after = read_script(result["after_script"]).cells
     removed = {int(name[1:]) - 1 for name in result["removed"]}
     kept = [cell for i, cell in enumerate(part) if i not in removed]
     assert list(after[: len(kept)]) == kept  # every cell not removed is kept exactly, in the part's frame
-    assert result["cells"] == {"before": 2, "after": len(after), "added": len(after) - len(kept)}
+    assert result["cells"] == {"before": 4, "after": len(after), "added": len(after) - len(kept)}
     roles = [c["role"] for c in result["meshes"]["after"]["cells"]]
     assert roles == ["input"] * len(kept) + ["output"] * (len(after) - len(kept))
