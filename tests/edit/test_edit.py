@@ -102,3 +102,16 @@ def test_a_change_writes_the_old_numbers_and_leaves_the_model_only_the_steps(com
         "S7 = openmc.ZCylinder(x0=5.0, y0=5.0, r=3.0)\nS6 = openmc.ZPlane(z0=5.0)\n",  # out of the line's order
     ):
         assert not _accepts(compiler, grammar, bad), bad
+
+
+def test_a_model_made_for_another_edit_prompt_is_refused_saying_how_to_make_it_again():
+    pytest.importorskip("torch")
+    from dataclasses import replace
+
+    from csgpt.complete.model import load_model
+    from csgpt.edit import default_edit_model_dir
+
+    shipped = load_model(default_edit_model_dir())
+    older = replace(shipped, card={**shipped.card, "edit_prompt_format": 0})
+    with pytest.raises(CsgptError, match="made for edit prompts of format 0.*scripts/train-edit-model.sh"):
+        edit(PLATE, "make the hole wider", older)

@@ -8,6 +8,7 @@ import pytest
 from csgpt.cad.checks import check_cells
 from csgpt.csg.surfaces import ZCylinder
 from csgpt.edit import default_edit_model_dir, edit
+from csgpt.script.edits import EDIT_PROMPT_FORMAT
 from csgpt.train.prompts import PROMPT_FORMAT, format_fingerprint
 
 pytest.importorskip("torch")
@@ -22,6 +23,9 @@ def test_the_shipped_edit_model_matches_the_current_script_format():
         "scripts/train-edit-model.sh"
     )
     assert card["task"] == "edit" and card["edit_evaluation"]["edits"] > 0
+    assert card["edit_prompt_format"] == EDIT_PROMPT_FORMAT, (
+        "the edit prompt's layout changed since this model was evaluated: retrain it with scripts/train-edit-model.sh"
+    )
 
 
 EXAMPLES_DIR = Path(__file__).resolve().parents[2] / "examples" / "edit"

@@ -42,6 +42,7 @@ from csgpt.errors import CsgptError
 from csgpt.script import Script, read_script, write_script
 from csgpt.script.edits import (
     CHANGE_PREFIX,
+    EDIT_PROMPT_FORMAT,
     REMOVE_PREFIX,
     edit_prompt,
     kept_context,
@@ -213,6 +214,7 @@ def edit(
     prompt = edit_prompt(before_script, instruction)  # refuses a blank or multi-line instruction
     say(Progress("loading the model"))
     loaded = model if isinstance(model, LoadedModel) else load_model(model or default_edit_model_dir())
+    _check_prompt_format(loaded)
     start = time.perf_counter()
     deadline = Deadline(decoding.time_limit)
     with decoding_threads(decoding.threads):
@@ -230,6 +232,19 @@ def edit(
         deadline.expired,
         {"model": str(loaded.folder), **decoding.to_dict()},
     )
+
+
+def _check_prompt_format(loaded: LoadedModel) -> None:
+    """Refuse a model whose card says it was evaluated with edit prompts of another layout than this csgpt writes.
+
+    A model trained outside the recipe has no such line in its card and is taken as it is.
+    """
+    found = loaded.card.get("edit_prompt_format")
+    if found is not None and found != EDIT_PROMPT_FORMAT:
+        raise CsgptError(
+            f"the edit model {loaded.folder} was made for edit prompts of format {found}, and this csgpt writes "
+            f"format {EDIT_PROMPT_FORMAT}: make it again with scripts/train-edit-model.sh"
+        )
 
 
 def _preference(candidate: EditCandidate) -> tuple[float, float]:

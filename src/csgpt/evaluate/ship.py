@@ -175,7 +175,10 @@ def ship_model(
         folders = [evaluation] if isinstance(evaluation, (str, Path)) else list(evaluation)
         card["evaluation"] = _evaluation([Path(f) for f in folders], tag)
     if edit_evaluation is not None:
+        from csgpt.script.edits import EDIT_PROMPT_FORMAT
+
         card["task"] = "edit"
+        card["edit_prompt_format"] = EDIT_PROMPT_FORMAT  # the prompts its evaluation was made with
         card["edit_evaluation"] = json.loads((Path(edit_evaluation) / "report.json").read_text())
     (tmp / MODEL_CARD).write_text(json.dumps(card, indent=1, sort_keys=True) + "\n")
     (tmp / "README.md").write_text(_card_text(card))

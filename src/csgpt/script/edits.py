@@ -46,6 +46,7 @@ from csgpt.script.writer import DECIMALS, format_number, write_pair
 __all__ = [
     "CHANGE_PREFIX",
     "EDIT_PREFIX",
+    "EDIT_PROMPT_FORMAT",
     "NOTHING",
     "REMOVE_PREFIX",
     "EditAnswer",
@@ -62,6 +63,10 @@ __all__ = [
 ]
 
 EDIT_PREFIX = "# edit:"
+EDIT_PROMPT_FORMAT = 1
+"""The layout of an edit's prompt (:func:`edit_prompt`): a model is only as good as on the layout it
+learnt. A shipped edit model's card records the format it was evaluated with; change this number
+whenever :func:`edit_prompt` writes otherwise."""
 REMOVE_PREFIX = "# remove:"
 CHANGE_PREFIX = "# change:"
 NOTHING = "none"
