@@ -24,9 +24,9 @@ make real-parts
 "$BIN/csgpt" dataset kicad=build/real-parts/kicad abc=build/real-parts/abc-large mfcad=build/real-parts/mfcad \
     --holes --removal-max-cells 14 --removals-per-part 3 -o "$WORK/data"
 
-# Two stages: 4000 steps at 1e-3 from the no-text model, then 3000 more at 5e-4. The eval loss stops
-# falling in the second (0.26 to 0.29) but the choice of the cell to remove gets better (removals
-# exact 0.51 to 0.74 on the test split), so the second stage ships.
+# Two stages: 4000 steps at 1e-3 from the no-text model, then 3000 more at 5e-4. The eval loss rises
+# a little in the second (0.228 to 0.238) but the edits get better (family edits exact 0.358 to
+# 0.417, holes and pins 0.467 to 0.511 on the test split), so the second stage ships.
 "$BIN/csgpt" train "$WORK/data" -o "$WORK/model-1" --preset tiny --base-model src/csgpt/models/no-text --no-text \
     --max-steps "$STEPS" --lr 0.001 --warmup-steps 100 --threads 1
 "$BIN/csgpt" train "$WORK/data" -o "$WORK/model" --preset tiny --base-model "$WORK/model-1" --no-text \

@@ -143,7 +143,7 @@ def test_the_dataset_command_writes_shards_and_what_it_left_out(converted, tmp_p
     for edit_id in {r["edit_id"] for r in train}:  # a train row per phrasing, each prompted with its own
         rows = [r for r in train if r["edit_id"] == edit_id]
         assert [r["instruction"] for r in rows] == rows[0]["instructions"]
-        assert all(r["input"].startswith(f"# edit: {r['instruction']}\n") for r in rows)
+        assert all(r["input"].endswith(f"\n# edit: {r['instruction']}\n") for r in rows)
     assert len(record["failed"]) == 3
     assert record["summary"]["kept"]["boss_plate/boss_diameter"] == {
         "before_cells": 3, "kept": 2, "triples_keeping_some": 1}  # fmt: skip

@@ -53,4 +53,5 @@ def test_a_removal_is_learnt_as_its_remove_line_alone(tmp_path):
     parts = write_parts_dir(tmp_path / "parts", {"boss_plate": EXAMPLES["boss_plate"]().cells})
     (row,) = [r for split in removal_rows(parts, describe).rows.values() for r in split]
     assert row["output"] == "# remove: C2\n"
-    assert row["input"].startswith("# edit: remove the cylindrical boss on top\nimport openmc\n")
+    assert row["input"].startswith("import openmc\n")
+    assert row["input"].endswith("\n# edit: remove the cylindrical boss on top\n")

@@ -62,14 +62,13 @@ def test_the_edit_command_writes_the_part_before_and_after(tmp_path, capsys):
     assert "best: removed C1 of 4 cells, added 0" in capsys.readouterr().out
 
 
-def test_the_shipped_edit_model_widens_a_hole_by_changing_its_cylinder_alone():
-    plate = Path(__file__).resolve().parents[2] / "examples" / "simple" / "plate_with_hole.py"
-    result = edit(plate, "make the hole 2 mm wider", num_candidates=4, time_limit=30)
+def test_the_shipped_edit_model_narrows_the_bolt_holes_by_changing_their_cylinders_alone():
+    result = edit(
+        EXAMPLES_DIR / "pillow_block.py", "make the bolt holes 2 mm narrower", num_candidates=4, time_limit=30
+    )
     assert result.passed, result.why_none()
-    assert result.changed == ("S7",) and result.best is not None
-    assert result.best.text == "# change: S7\nS7 = openmc.ZCylinder(x0=30.0, y0=20.0, r=5.0 + 1.0)\n"
-    (hole,) = {s for c in result.cells for s in c.surfaces if isinstance(s, ZCylinder)}
-    assert hole.r == 6.0  # 2 mm wider across: the radius 1 mm larger; every plane as it was
-    assert {s for c in result.cells for s in c.surfaces} - {hole} == {
-        s for c in result.before.cells for s in c.surfaces if not isinstance(s, ZCylinder)
-    }
+    assert result.changed == ("S6", "S7", "S8", "S9")  # the four bolt holes, nothing else
+    before = {s for c in result.before.cells for s in c.surfaces}
+    after = {s for c in result.cells for s in c.surfaces}
+    assert sorted((type(s), s.r) for s in after - before) == [(ZCylinder, 3.0)] * 4  # each radius 1 mm smaller
+    assert sorted(s.r for s in before - after) == [4.0] * 4  # the old holes gone, every other surface as it was

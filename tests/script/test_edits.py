@@ -19,7 +19,7 @@ from tests.dataset.test_edits import BLOCK
 
 def test_the_prompt_is_the_part_under_its_instruction():
     prompt = edit_prompt("# reuse: S1\n# text: a block\nimport openmc\nS1 = openmc.XPlane(x0=0.0)\n", " widen it ")
-    assert prompt == "# edit: widen it\nimport openmc\nS1 = openmc.XPlane(x0=0.0)\n"
+    assert prompt == "import openmc\nS1 = openmc.XPlane(x0=0.0)\n# edit: widen it\n"  # the instruction last
     for bad in ("", "   ", "two\nlines"):
         with pytest.raises(ScriptError, match="one line of words"):
             edit_prompt("import openmc\n", bad)

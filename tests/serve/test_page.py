@@ -222,9 +222,9 @@ def test_the_shipped_edit_model_edits_a_part_typed_on_the_page_shown_before_and_
     """End to end: an instruction typed on the page, the real edit and edit model, the part after it shown."""
     page = browser.page
     with serve(create_app(model="/nonexistent/model", edit_model=real_edit_model)) as url:
-        open_example(page, url, "boss_plate", 2)
+        open_example(page, url, "stud_plate", 7)
         assert page.is_disabled("#edit")  # no instruction yet
-        page.fill("#instruction", "remove the boss")
+        page.fill("#instruction", "remove the cylindrical boss on top at (15, 5, 6)")  # one of its six studs
         page.click("#sampling summary")
         page.fill("#num-candidates", "3")
         page.fill("#time-limit", "5")
@@ -245,7 +245,7 @@ def test_the_shipped_edit_model_edits_a_part_typed_on_the_page_shown_before_and_
         assert page.inner_text("#edit-summary").startswith("Removed")
         assert page.evaluate("window.csgpt.surfaceScreenPoint('S1')") is None  # the edited part is not for picking
         page.check("input[name=edit-view][value=before]")
-        assert page.evaluate("[window.csgpt.edit.view, window.csgpt.edit.shown]") == ["before", 2]
+        assert page.evaluate("[window.csgpt.edit.view, window.csgpt.edit.shown]") == ["before", 7]
         with page.expect_download() as download:
             page.click("#edit-downloads a:has-text('STEP')")
         assert download.value.suggested_filename.endswith("-edited.step")

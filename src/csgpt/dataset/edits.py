@@ -75,7 +75,7 @@ order of first use) in one frame, the before part's corner at the origin; ``inst
 plainest phrasing and ``instructions`` every phrasing; ``old``, ``new`` and ``params`` (the before
 part's parameters) are JSON; ``kept`` names the before part's cells that the after part holds
 unchanged and ``kept_as`` the same cells' names in the after part, in the same order. ``input`` and
-``output`` are what a model is trained on (:mod:`csgpt.script.edits`: the before part under its
+``output`` are what a model is trained on (:mod:`csgpt.script.edits`: the before part, then its
 ``# edit:`` line; the surfaces to change where only surfaces move, else the cells to remove, then
 those to add); ``text`` is empty. In the train split
 each phrasing of an instruction is a row of its own."""

@@ -1,6 +1,6 @@
 """Editing a whole part by an instruction: the cells to remove, then the cells to add, each checked.
 
-The part (a script or a STEP file) is moved to the origin and written in the script format under
+The part (a script or a STEP file) is moved to the origin and written in the script format, then
 ``# edit: <instruction>`` (:mod:`csgpt.script.edits`), as the edit model saw its training parts.
 The search has two stages, under one time limit:
 
