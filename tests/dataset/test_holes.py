@@ -69,6 +69,7 @@ def test_the_command_writes_hole_edits_and_says_what_gave_none(tmp_path, capsys)
     assert "left out: no hole or pin 1 (holes.json says why)" in capsys.readouterr().out
     record = json.loads((tmp_path / "data" / "holes.json").read_text())
     assert sum(record["summary"]["rows"].values()) == 2
+    assert record["summary"]["changes"] == record["summary"]["rows"]  # every hole edit is answered by a change
     assert record["failed"] == [
         {"edit_id": "block", "reason": "no hole or pin that can be made wider, narrower or moved"}
     ]

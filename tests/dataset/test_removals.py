@@ -36,6 +36,7 @@ def test_the_command_writes_removals_and_says_what_gave_none(tmp_path, capsys):
     assert "left out: nothing to remove 1" in capsys.readouterr().out
     record = json.loads((tmp_path / "data" / "removals.json").read_text())
     assert sum(record["summary"]["rows"].values()) == 1 and record["failed"][0]["edit_id"] == "block"
+    assert sum(record["summary"]["changes"].values()) == 0  # a removal is no change
 
 
 def test_removals_can_be_capped_per_part_and_large_parts_left_out(tmp_path):

@@ -56,11 +56,13 @@ def test_an_edit_that_damages_a_feature_the_instruction_does_not_name_is_caught_
     good = score_edit(judge_edit(row["output"], BEFORE).answer.cells, row)
     records = [
         {"family": "f", "kind": "k", "valid": True, "exact": s.exact, "kept": s.kept, "to_keep": s.to_keep,
-         "damaged": list(s.damaged), "seconds": 1.0}
-        for s in (score, good)
+         "damaged": list(s.damaged), "seconds": 1.0, "answer": answer, "target": row["output"]}
+        for s, answer in ((score, damaging), (good, row["output"]))
     ]  # fmt: skip
     summary = summarize_edits(records)
     assert (summary["damaged"], summary["kept"], summary["exact"]) == (1, 0.5, 0.5)
+    # the target is a change: the damaging answer removed and rebuilt cells, the good one named the boss's surface
+    assert summary["changes"] == {"edits": 2, "surfaces_named": 1, "exact": 1}
     assert score_edit(None, row).damaged == ("C1",)  # no answer keeps nothing
 
 

@@ -184,7 +184,9 @@ def _run_edits(args: argparse.Namespace) -> int:
             "per_part": args.removals_per_part,
         }
         summary = write_edit_rows(EditRows(rows, failed), args.output, about, name=kind)
-    rows_said = ", ".join(f"{k} {v}" for k, v in summary.rows.items())
+    rows_said = ", ".join(
+        f"{k} {v} ({summary.changes.get(k, 0)} answered by a change)" for k, v in summary.rows.items()
+    )
     failed_said = ", ".join(f"{k} {v}" for k, v in summary.failed.items()) or "none"
     cells = sum(k["before_cells"] for k in summary.kept.values())
     kept = sum(k["kept"] for k in summary.kept.values())

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Literal
 
@@ -54,6 +55,10 @@ class Cell:
     def __and__(self, other: Cell) -> Cell:
         """The intersection of two cells, itself a cell."""
         return Cell(self.halfspaces + tuple(h for h in other.halfspaces if h not in self.halfspaces))
+
+    def with_surfaces(self, new: Mapping[Surface, Surface]) -> Cell:
+        """The same cell with each surface that ``new`` maps given in place by its image, senses kept."""
+        return Cell(tuple(Halfspace(new.get(h.surface, h.surface), h.sense) for h in self.halfspaces))
 
     @property
     def surfaces(self) -> tuple[Surface, ...]:

@@ -33,7 +33,7 @@ from csgpt.dataset.canonical import shifted
 from csgpt.dataset.work import write_atomic
 from csgpt.errors import CsgptError
 from csgpt.script import read_script, read_script_file, write_script
-from csgpt.script.edits import change_answer, edit_answer, edit_prompt, surface_changes
+from csgpt.script.edits import CHANGE_PREFIX, change_answer, edit_answer, edit_prompt, surface_changes
 
 __all__ = [
     "EDIT_COLUMNS",
@@ -95,6 +95,7 @@ class EditSummary:
 
     Attributes:
         rows: rows by split.
+        changes: of those, the rows answered by a change, by split.
         failed: triples left out, by reason (the start of each reason, before any detail).
         kinds: rows by ``family/kind``.
         kept: per ``family/kind``, the before part's cells and those kept unchanged, summed.
@@ -102,6 +103,7 @@ class EditSummary:
 
     rows: dict[str, int]
     failed: dict[str, int]
+    changes: dict[str, int] = field(default_factory=dict)
     kinds: dict[str, int] = field(default_factory=dict)
     kept: dict[str, dict[str, int]] = field(default_factory=dict)
 
@@ -164,11 +166,12 @@ def training_columns(
     """A row's ``input``, ``output`` and ``text``: the surfaces to change, where the edit only moves surfaces;
     else remove the before cells not kept and add the after cells not kept (:mod:`csgpt.script.edits`)."""
     before_script = write_script(before)
-    changed = surface_changes(read_script(before_script), read_script(write_script(after)))
+    before_read = read_script(before_script)
+    changed = surface_changes(before_read, read_script(write_script(after)))
     if changed:
         return {
             "input": edit_prompt(before_script, instruction),
-            "output": change_answer(read_script(before_script), changed),
+            "output": change_answer(before_read, changed),
             "text": "",
         }
     kept_before, kept_after = {i for i, _ in kept}, {j for _, j in kept}
@@ -359,6 +362,7 @@ def write_edit_rows(built: EditRows, output_dir: str | Path, about: dict[str, An
         entry["triples_keeping_some"] += bool(row["kept"])
     summary = EditSummary(
         rows={k: len(v) for k, v in built.rows.items()},
+        changes={k: sum(r["output"].startswith(CHANGE_PREFIX) for r in v) for k, v in built.rows.items()},
         failed=dict(sorted(Counter(_reason_kind(f["reason"]) for f in built.failed).items())),
         kinds=dict(sorted(kinds.items())),
         kept=dict(sorted(kept.items())),

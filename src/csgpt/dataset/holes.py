@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from csgpt.cad.checks import check_cells
-from csgpt.csg.cells import Cell, Halfspace
+from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import Surface, XCylinder, YCylinder, ZCylinder
 from csgpt.dataset.build import in_test_split
 from csgpt.dataset.edits import EditRows
@@ -76,12 +76,6 @@ def _phrasings(word: str, hole: Surface, step: float, sign: int, key: str) -> tu
     return (f"move {at} {mm} along {axis}", f"shift {at} by {mm} in {axis}", f"move {at} to {to}")
 
 
-def _moved(cells: tuple[Cell, ...], old: Surface, new: Surface) -> tuple[Cell, ...]:
-    return tuple(
-        Cell(tuple(Halfspace(new if h.surface == old else h.surface, h.sense) for h in c.halfspaces)) for c in cells
-    )
-
-
 def _sound(cells: tuple[Cell, ...], volume: float | None = None) -> bool:
     """Whether the cells are a valid part, and of ``volume`` (to a millionth) when one is given."""
     report = check_cells(cells)
@@ -111,7 +105,8 @@ def hole_edits(cells: tuple[Cell, ...], seed: str) -> Iterator[tuple[str, str, t
                 value = round(old + way * (step / 2 if parameter == "r" else step), DECIMALS)
                 if parameter == "r" and value <= 0.2 * old:
                     continue  # too narrow a hole to be one
-                after = _moved(cells, hole, replace(hole, **{parameter: value}))
+                new = {hole: replace(hole, **{parameter: value})}
+                after = tuple(c.with_surfaces(new) for c in cells)
                 try:
                     # a move keeps the material: a hole moved into the part's edge, or a pin into its body, is no move
                     sound = _sound(after, None if parameter == "r" else volume)

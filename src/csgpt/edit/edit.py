@@ -365,21 +365,23 @@ def _changes(
         return [EditCandidate(head, line_log_prob, EditVerdict(None, {"parses": False}), str(e), line_log_prob)]
     say(Progress(f"changing {' '.join(names)}", seconds_left=deadline.left, time_limit=deadline.seconds))
     grammar = loaded.compiler.compile_grammar(_change_grammar(before, names, limits))
-    samples = []
     # The greedy answer first: the most likely step of each number, so that several surfaces moved
     # together (a plate's top and the bosses on it) move alike; then the sampled ones.
-    for temperature, num in ((0.0, 1), (decoding.temperature, count)):
-        if temperature == 0.0 or decoding.temperature > 0:
-            samples += sample_completions(
-                loaded,
-                ids,
-                num=num,
-                temperature=temperature,
-                max_new_tokens=CHANGE_LINE_TOKENS * len(names),
-                seed=decoding.seed,
-                grammar=grammar,
-                deadline=deadline,
-            )
+    draws = [(0.0, 1)] + ([(decoding.temperature, count)] if decoding.temperature > 0 else [])
+    samples = [
+        s
+        for temperature, num in draws
+        for s in sample_completions(
+            loaded,
+            ids,
+            num=num,
+            temperature=temperature,
+            max_new_tokens=CHANGE_LINE_TOKENS * len(names),
+            seed=decoding.seed,
+            grammar=grammar,
+            deadline=deadline,
+        )
+    ]
     found = []
     for s in samples:
         text = head + s.text

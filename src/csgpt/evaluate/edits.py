@@ -32,6 +32,7 @@ from csgpt.dataset.holes import HOLE_KINDS
 from csgpt.errors import CsgptError
 from csgpt.evaluate.report import markdown_table, number_text
 from csgpt.evaluate.summary import quantile
+from csgpt.script.edits import CHANGE_PREFIX
 
 FAMILY_EDITS = "family edits"
 """The group of the triples' edits: a parameter of a generator's family changed (``csgpt synth --edits``)."""
@@ -91,6 +92,8 @@ def summarize_edits(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
 
     if not records:
         return {"edits": 0}
+    changes = [r for r in records if r["target"].startswith(CHANGE_PREFIX)]
+    named = [r for r in changes if r["answer"] and r["answer"].split("\n", 1)[0] == r["target"].split("\n", 1)[0]]
     kinds: dict[str, list[dict[str, Any]]] = {}
     groups: dict[str, list[dict[str, Any]]] = {}
     for r in records:
@@ -99,6 +102,8 @@ def summarize_edits(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
         groups.setdefault(group, []).append(r)
     return {
         **figures(records),
+        # the edits a change answers: how many, how many answers named its surfaces, how many were exact
+        "changes": {"edits": len(changes), "surfaces_named": len(named), "exact": sum(r["exact"] for r in changes)},
         "by_group": {k: figures(v) for k, v in sorted(groups.items())},
         "by_kind": {k: figures(v) for k, v in sorted(kinds.items())},
     }
@@ -119,7 +124,15 @@ def report_lines(summary: dict[str, Any]) -> list[str]:
         for name, g in groups
         if g.get("edits")
     ]
-    return markdown_table(header, rows)
+    lines = markdown_table(header, rows)
+    changes = summary.get("changes")
+    if changes and changes["edits"]:
+        lines += [
+            "",
+            f"Of the {changes['edits']} edits answered by a change, {changes['surfaces_named']} answers named its "
+            f"surfaces and {changes['exact']} were exact.",
+        ]
+    return lines
 
 
 def evaluate_edits(

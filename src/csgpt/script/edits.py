@@ -35,7 +35,7 @@ import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from csgpt.csg.cells import Cell, Halfspace
+from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import Surface, parameters
 from csgpt.errors import ScriptError, abridged
 from csgpt.script.lines import CELL_NAME, SURFACE_NAME
@@ -277,10 +277,7 @@ def _read_change(text: str, part: Script) -> EditAnswer:
         part.names[n]: _changed_surface(line, i, n, part.names[n]) for i, (n, line) in enumerate(zip(names, lines), 2)
     }
     removed = tuple(i for i, c in enumerate(part.cells) if any(h.surface in new for h in c.halfspaces))
-    moved = tuple(
-        Cell(tuple(Halfspace(new.get(h.surface, h.surface), h.sense) for h in c.halfspaces))
-        for c in (part.cells[i] for i in removed)
-    )
+    moved = tuple(part.cells[i].with_surfaces(new) for i in removed)
     names_after = {n: new.get(s, s) for n, s in part.names.items()}
     return EditAnswer(removed, kept_context(part, removed), Script(moved, names=names_after), names)
 
