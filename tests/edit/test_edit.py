@@ -80,11 +80,24 @@ def _accepts(compiler, grammar: str, text: str) -> bool:
 def test_an_answer_starts_with_a_remove_or_change_line_of_the_parts_own_names(compiler):
     from csgpt.edit.edit import _first_line_grammar
 
-    grammar = _first_line_grammar(2, ["S1", "S2", "S3"])
+    grammar = _first_line_grammar(["C1", "C2"], ["S1", "S2", "S3"])
     for line in ("# remove: none\n", "# remove: C1 C2\n", "# change: S3\n", "# change: S1 S3\n"):
         assert _accepts(compiler, grammar, line), line
-    for line in ("# remove: C3\n", "# remove: C2 C1\n", "# change: S4\n", "# change: C1\n", "# change: \n"):
+    for line in (
+        "# remove: C3\n",
+        "# remove: C2 C1\n",
+        "# change: S4\n",
+        "# change: C1\n",
+        "# change: \n",
+        "# change: S3 S1\n",  # out of order
+        "# change: S1 S1\n",  # a surface twice
+    ):
         assert not _accepts(compiler, grammar, line), line
+    # Going back for the names at a place: only those (the place's cell C2, no surface through it).
+    at = _first_line_grammar(["C2"], [])
+    assert _accepts(compiler, at, "# remove: C2\n") and _accepts(compiler, at, "# remove: none\n")
+    for line in ("# remove: C1\n", "# remove: C1 C2\n", "# change: S1\n"):
+        assert not _accepts(compiler, at, line), line
 
 
 def test_a_change_writes_the_old_numbers_and_leaves_the_model_only_the_steps(compiler):
@@ -100,6 +113,29 @@ def test_a_change_writes_the_old_numbers_and_leaves_the_model_only_the_steps(com
         "S6 = openmc.ZPlane(z0=7.0)\nS7 = openmc.ZCylinder(x0=5.0, y0=5.0, r=2.0)\n",  # the new number, not the step
         "S6 = openmc.ZPlane(z0=5.0 + 2.0)\n",  # S7 left out
         "S7 = openmc.ZCylinder(x0=5.0, y0=5.0, r=3.0)\nS6 = openmc.ZPlane(z0=5.0)\n",  # out of the line's order
+        "S6 = openmc.ZPlane(z0=5.0 + 2.0)\nS7 = openmc.ZCylinder(x0=5.0, y0=5.0, r=2.0)\n",  # S7 named, not moved
+    ):
+        assert not _accepts(compiler, grammar, bad), bad
+
+
+def test_a_change_moves_numbers_only_by_steps_the_instructions_numbers_make(compiler):
+    from csgpt.edit.edit import DEFAULT_LIMITS, _change_grammar
+    from csgpt.edit.steps import instruction_numbers
+    from csgpt.script import read_script
+    from tests.dataset.test_edits import BLOCK
+
+    part = read_script(BLOCK.format(top=5.0, r=2.0))
+    numbers = instruction_numbers("make the boss 2 mm wider and the plate 8 mm thick")
+    grammar = _change_grammar(part, ("S6", "S7"), DEFAULT_LIMITS, numbers)
+    for good in (
+        "S6 = openmc.ZPlane(z0=5.0 + 3.0)\nS7 = openmc.ZCylinder(x0=5.0, y0=5.0, r=2.0 + 1.0)\n",  # 8 less 5; half of 2
+        "S6 = openmc.ZPlane(z0=5.0 - 2.0)\nS7 = openmc.ZCylinder(x0=5.0, y0=5.0, r=2.0 + 2.0)\n",
+        "S6 = openmc.ZPlane(z0=5.0 + 6.0)\nS7 = openmc.ZCylinder(x0=5.0 - 4.0, y0=5.0, r=2.0)\n",  # 8 less 2, 8 halved
+    ):
+        assert _accepts(compiler, grammar, good), good
+    for bad in (
+        "S6 = openmc.ZPlane(z0=5.0 + 2.5)\nS7 = openmc.ZCylinder(x0=5.0, y0=5.0, r=2.0)\n",  # no such step
+        "S6 = openmc.ZPlane(z0=5.0)\nS7 = openmc.ZCylinder(x0=5.0, y0=5.0, r=2.0 + 0.7)\n",
     ):
         assert not _accepts(compiler, grammar, bad), bad
 

@@ -13,8 +13,10 @@ The search has two stages, under one time limit:
    keeps. Under a change line, the grammar writes each named surface again with its old numbers and
    leaves the model only the steps (``z0=10.0 + 5.0``).
 
-Every candidate's answer is then checked whole (:func:`csgpt.edit.checks.judge_edit`) and the
-most likely one that passed is the edit; the cells after it are moved back to the part's frame.
+Every candidate's answer is then checked whole (:func:`csgpt.edit.checks.judge_edit`). Of those that
+passed, the ones that agree with more of what the instruction says come first (they edit at the
+places it names, :mod:`csgpt.edit.places`, and change the part the way its words do,
+:mod:`csgpt.edit.directions`), then the most likely; the cells after it are moved back to the part's frame.
 """
 
 from __future__ import annotations
@@ -38,6 +40,9 @@ from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import parameters
 from csgpt.dataset.canonical import shifted
 from csgpt.edit.checks import EditVerdict, judge_edit
+from csgpt.edit.directions import agreements, said_moves, said_volume_change
+from csgpt.edit.places import in_prompt_frame, named_places, names_at, places_edited
+from csgpt.edit.steps import instruction_numbers, steps_for
 from csgpt.errors import CsgptError
 from csgpt.script import Script, read_script, write_script
 from csgpt.script.edits import (
@@ -211,16 +216,17 @@ def edit(
     shift = tuple(-x for x in lo)
     before_script = write_script(shifted(part.cells, shift))
     before = read_script(before_script)
-    prompt = edit_prompt(before_script, instruction)  # refuses a blank or multi-line instruction
+    said = in_prompt_frame(instruction, shift)  # its places, like the part, moved to the prompt's frame
+    prompt = edit_prompt(before_script, said)  # refuses a blank or multi-line instruction
     say(Progress("loading the model"))
     loaded = model if isinstance(model, LoadedModel) else load_model(model or default_edit_model_dir())
     _check_prompt_format(loaded)
     start = time.perf_counter()
     deadline = Deadline(decoding.time_limit)
     with decoding_threads(decoding.threads):
-        candidates = _search(loaded, prompt, before, decoding, limits, deadline, say)
+        candidates = _search(loaded, prompt, before, said, decoding, limits, deadline, say)
     passed = [c for c in candidates if c.passed]
-    best = max(passed, key=_preference) if passed else None
+    best = max(passed, key=lambda c: _preference(c, before, said)) if passed else None
     return EditResult(
         instruction.strip(),
         before,
@@ -247,43 +253,68 @@ def _check_prompt_format(loaded: LoadedModel) -> None:
         )
 
 
-def _preference(candidate: EditCandidate) -> tuple[float, float]:
-    """How the answers that passed are ranked: the most likely remove line first, then the most likely cells per token.
+def _preference(candidate: EditCandidate, before: Script, said: str) -> tuple[int, int, float, float]:
+    """How the answers that passed are ranked: those that edit at more of the places the instruction
+    ``said`` names first (:mod:`csgpt.edit.places`: an edit elsewhere is wrong whatever else it does),
+    then those that change the part more the way its words say (:mod:`csgpt.edit.directions`), then
+    the most likely remove (or change) line, then the most likely cells per token.
 
-    The remove line is the edit's decision (which cells the instruction names); ranked by the whole
+    The line is the edit's decision (which cells the instruction names); ranked by the whole
     answer's probability instead, an answer that adds one cell beats one that rebuilds the part as
     asked, only because it is shorter.
     """
+    answer = candidate.verdict.answer
+    at = places_edited(answer, before, named_places(said))
+    agree = agreements(answer, before, said_volume_change(said), said_moves(said))
     added = candidate.log_prob - candidate.line_log_prob
-    return candidate.line_log_prob, added / max(1, candidate.tokens)
+    return at, agree, candidate.line_log_prob, added / max(1, candidate.tokens)
 
 
-def _first_line_grammar(cells: int, surfaces: Sequence[str]) -> str:
-    """The grammar of an answer's first line: a remove line of a part of ``cells`` cells (``none``, or cell
-    names ascending, each once) or a change line naming some of ``surfaces``."""
+def _ascending(rule: str, names: Sequence[str]) -> list[str]:
+    """Rules for ``rule``: some of ``names``, in their order, each once, a space between."""
+    rules = [f"{rule} ::= " + " | ".join(f"{quoted(name)} {rule}{k}" for k, name in enumerate(names))]
+    for k in range(len(names)):
+        more = " | ".join(f'" {names[j]}" {rule}{j}' for j in range(k + 1, len(names)))
+        rules.append(f"{rule}{k} ::= ({more})?" if more else f'{rule}{k} ::= ""')
+    return rules
+
+
+def _first_line_grammar(cells: Sequence[str], surfaces: Sequence[str]) -> str:
+    """The grammar of an answer's first line: a remove line (``none``, or some of ``cells``, ascending, each
+    once) or a change line naming some of ``surfaces`` (ascending, each once; none: no change line)."""
     rules = [
-        "root ::= remove | change",
-        f'remove ::= "{REMOVE_PREFIX} " ("none" | '
-        + " | ".join(f'"C{i}" after{i}' for i in range(1, cells + 1))
-        + ') "\\n"',
-        f'change ::= "{CHANGE_PREFIX} " surface (" " surface)* "\\n"',
-        "surface ::= " + " | ".join(quoted(name) for name in surfaces),
+        "root ::= remove | change" if surfaces else "root ::= remove",
+        f'remove ::= "{REMOVE_PREFIX} " ("none"{" | cells" if cells else ""}) "\\n"',
+        *(_ascending("cells", cells) if cells else []),
     ]
-    for i in range(1, cells + 1):
-        more = " | ".join(f'" C{j}" after{j}' for j in range(i + 1, cells + 1))
-        rules.append(f"after{i} ::= ({more})?" if more else f'after{i} ::= ""')
+    if surfaces:
+        rules += [f'change ::= "{CHANGE_PREFIX} " surfaces "\\n"', *_ascending("surfaces", surfaces)]
     return "\n".join(rules) + "\n"
 
 
-def _change_grammar(part: Script, names: Sequence[str], limits: GrammarLimits) -> str:
+def _change_grammar(part: Script, names: Sequence[str], limits: GrammarLimits, numbers: Sequence[float] = ()) -> str:
     """The grammar of what follows a change line naming ``names``: each surface again, its old numbers
-    written, the model choosing only whether each moves and by how much."""
+    written, the model choosing only which of them move (one at least: a surface named is a surface
+    changed), which way and by how much: by a step the instruction's ``numbers`` make
+    (:func:`csgpt.edit.steps.steps_for`), or by any where it has none."""
     rules = ["root ::= " + " ".join(f"line{k}" for k in range(len(names))), *number_rules(limits)]
-    rules.append('step ::= ("" | " + " integer "." fraction | " - " integer "." fraction)')
+    rules += ['move ::= " + " integer "." fraction | " - " integer "." fraction', 'step ::= "" | move']
     for k, name in enumerate(names):
         surface = part.names[name]
-        args = ' ", " '.join(f"{quoted(f'{key}={format_number(v)}')} step" for key, v in parameters(surface).items())
-        rules.append(f'line{k} ::= {quoted(f"{name} = openmc.{type(surface).__name__}(")} {args} ")\\n"')
+        same, moved, either = [], [], []
+        for i, (key, v) in enumerate(parameters(surface).items()):
+            old = quoted(f"{key}={format_number(v)}")
+            sizes = " | ".join(quoted(size) for size in steps_for(numbers, v))
+            move = f"move{k}x{i}" if sizes else "move"
+            if sizes:
+                rules += [f'{move} ::= " + " ({sizes}) | " - " ({sizes})', f'step{k}x{i} ::= "" | {move}']
+            same.append(old)
+            moved.append(f"{old} {move}")
+            either.append(f"{old} {f'step{k}x{i}' if sizes else 'step'}")
+        # the first number that moves is number i: those before it stay, those after it may move
+        ways = [' ", " '.join([*same[:i], moved[i], *either[i + 1 :]]) for i in range(len(moved))]
+        head = quoted(f"{name} = openmc.{type(surface).__name__}(")
+        rules.append(f'line{k} ::= {head} ({" | ".join(f"({w})" for w in ways)}) ")\\n"')
     return "\n".join(rules) + "\n"
 
 
@@ -291,11 +322,18 @@ def _search(
     loaded: LoadedModel,
     prompt: str,
     before: Script,
+    said: str,
     decoding: DecodingConfig,
     limits: GrammarLimits,
     deadline: Deadline,
     say: ProgressCallback,
 ) -> list[EditCandidate]:
+    """Every answer, checked: the first lines, then what each adds or changes (a change's steps made of the
+    numbers the instruction ``said`` holds).
+
+    Where the instruction names places and no answer that passed edits at one, the search goes back
+    once for more first lines, naming only the cells and surfaces at those places.
+    """
     from csgpt.train.prompts import encode_prompt
 
     prompt_ids = encode_prompt(loaded.tokenizer, prompt)
@@ -305,44 +343,82 @@ def _search(
             f"{loaded.context_length} (with room for its answer): it edits parts of up to about 14 cells, and "
             f"this one has {len(before.cells)}"
         )
-    lines = _first_lines(loaded, prompt_ids, before, decoding, deadline, say)
-    candidates: list[EditCandidate] = []
-    for head, sample, count in lines:
-        if deadline.expired:
-            break
-        line_log_prob = sum(sample.log_probs)
-        if head.startswith(CHANGE_PREFIX):
-            candidates += _changes(
-                loaded, [*prompt_ids, *sample.ids], head, line_log_prob, count, before, decoding, limits, deadline, say
-            )
-            continue
-        if sample.finished:  # the model ends its answer after the remove line
-            lp = sample.log_prob
-            candidates.append(EditCandidate(head, lp, judge_edit(head, before), line_log_prob=lp))
-            continue
-        kept = kept_context(before, read_remove_line(head, len(before.cells)))
-        say(Progress(f"adding cells after '{head.strip()}'", seconds_left=deadline.left, time_limit=deadline.seconds))
-        grown = grow_candidates(
-            loaded,
-            [*prompt_ids, *sample.ids],
-            kept,
-            (),
-            num=count,
-            temperature=decoding.temperature,
-            max_new_tokens=max(1, decoding.max_new_tokens - len(sample.ids)),
-            seed=decoding.seed,
-            grammar=loaded.grammar(len(before.names), len(before.cells), limits),
-            redraws=decoding.redraws,
-            deadline=deadline,
-            progress=say,
-        )
-        for g in grown:
-            text = head + g.sample.text
-            stopped = None if g.whole else g.gave_up
-            verdict = judge_edit(text, before) if stopped is None else EditVerdict(None, {"parses": False})
-            log_prob = line_log_prob + g.sample.log_prob
-            candidates.append(EditCandidate(text, log_prob, verdict, stopped, line_log_prob, g.sample.tokens))
+    surfaces = sorted(before.names, key=lambda n: int(n[1:]))
+    cells = [f"C{i}" for i in range(1, len(before.cells) + 1)]
+    lines = _first_lines(loaded, prompt_ids, cells, surfaces, decoding, deadline, say)
+    answers = _Answers(loaded, prompt_ids, before, instruction_numbers(said), decoding, limits, deadline, say)
+    candidates = answers.of(lines)
+    places = named_places(said)
+    if (
+        places
+        and not deadline.expired
+        and not any(c.passed and places_edited(c.verdict.answer, before, places) for c in candidates)
+    ):
+        cells, surfaces = names_at(before, places)
+        tried = {head for head, _, _ in lines}
+        more = _first_lines(loaded, prompt_ids, cells, surfaces, decoding, deadline, say)
+        candidates += answers.of([line for line in more if line[0] not in tried])
     return candidates
+
+
+@dataclass(frozen=True)
+class _Answers:
+    """What the search needs to grow first lines into answers."""
+
+    loaded: LoadedModel
+    prompt_ids: Sequence[int]
+    before: Script
+    numbers: Sequence[float]
+    decoding: DecodingConfig
+    limits: GrammarLimits
+    deadline: Deadline
+    say: ProgressCallback
+
+    def of(self, lines: Sequence[tuple[str, Sample, int]]) -> list[EditCandidate]:
+        """The answers that grow from each first line (with its sample and how many candidates drew it), checked."""
+        loaded, before, decoding, deadline, say = self.loaded, self.before, self.decoding, self.deadline, self.say
+        candidates: list[EditCandidate] = []
+        for head, sample, count in lines:
+            if deadline.expired:
+                break
+            ids = [*self.prompt_ids, *sample.ids]
+            line_log_prob = sum(sample.log_probs)
+            if head.startswith(CHANGE_PREFIX):
+                candidates += _changes(
+                    loaded, ids, head, line_log_prob, count, before, self.numbers, decoding, self.limits, deadline, say
+                )
+                continue
+            if sample.finished:  # the model ends its answer after the remove line
+                lp = sample.log_prob
+                candidates.append(EditCandidate(head, lp, judge_edit(head, before), line_log_prob=lp))
+                continue
+            kept = kept_context(before, read_remove_line(head, len(before.cells)))
+            say(
+                Progress(
+                    f"adding cells after '{head.strip()}'", seconds_left=deadline.left, time_limit=deadline.seconds
+                )
+            )
+            grown = grow_candidates(
+                loaded,
+                ids,
+                kept,
+                (),
+                num=count,
+                temperature=decoding.temperature,
+                max_new_tokens=max(1, decoding.max_new_tokens - len(sample.ids)),
+                seed=decoding.seed,
+                grammar=loaded.grammar(len(before.names), len(before.cells), self.limits),
+                redraws=decoding.redraws,
+                deadline=deadline,
+                progress=say,
+            )
+            for g in grown:
+                text = head + g.sample.text
+                stopped = None if g.whole else g.gave_up
+                verdict = judge_edit(text, before) if stopped is None else EditVerdict(None, {"parses": False})
+                log_prob = line_log_prob + g.sample.log_prob
+                candidates.append(EditCandidate(text, log_prob, verdict, stopped, line_log_prob, g.sample.tokens))
+        return candidates
 
 
 def _changes(
@@ -352,6 +428,7 @@ def _changes(
     line_log_prob: float,
     count: int,
     before: Script,
+    numbers: Sequence[float],
     decoding: DecodingConfig,
     limits: GrammarLimits,
     deadline: Deadline,
@@ -364,7 +441,7 @@ def _changes(
     except CsgptError as e:  # a surface named twice: the grammar of the line allows it
         return [EditCandidate(head, line_log_prob, EditVerdict(None, {"parses": False}), str(e), line_log_prob)]
     say(Progress(f"changing {' '.join(names)}", seconds_left=deadline.left, time_limit=deadline.seconds))
-    grammar = loaded.compiler.compile_grammar(_change_grammar(before, names, limits))
+    grammar = loaded.compiler.compile_grammar(_change_grammar(before, names, limits, numbers))
     # The greedy answer first: the most likely step of each number, so that several surfaces moved
     # together (a plate's top and the bosses on it) move alike; then the sampled ones.
     draws = [(0.0, 1)] + ([(decoding.temperature, count)] if decoding.temperature > 0 else [])
@@ -394,13 +471,14 @@ def _changes(
 def _first_lines(
     loaded: LoadedModel,
     prompt_ids: Sequence[int],
-    before: Script,
+    cells: Sequence[str],
+    surfaces: Sequence[str],
     decoding: DecodingConfig,
     deadline: Deadline,
     say: ProgressCallback,
 ) -> list[tuple[str, Sample, int]]:
-    """The distinct first lines sampled (remove or change lines), each with its sample and how many
-    candidates drew it, the most likely first.
+    """The distinct first lines sampled (remove lines of some of ``cells``, change lines of some of
+    ``surfaces``), each with its sample and how many candidates drew it, the most likely first.
 
     A remove line's sample counts as finished when the model would more likely end its answer after
     it than not.
@@ -410,8 +488,7 @@ def _first_lines(
         say(Progress("choosing what to remove or change", seconds_left=deadline.left, time_limit=deadline.seconds))
 
     tick()
-    surfaces = sorted(before.names, key=lambda n: int(n[1:]))
-    grammar = loaded.compiler.compile_grammar(_first_line_grammar(len(before.cells), surfaces))
+    grammar = loaded.compiler.compile_grammar(_first_line_grammar(cells, surfaces))
     samples = sample_completions(
         loaded,
         prompt_ids,

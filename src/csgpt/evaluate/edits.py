@@ -9,6 +9,8 @@ instruction (or another phrasing of it) and scored against its after part (:func
 * **kept**: of the cells the after part keeps from the part before, the share the result kept
   unchanged (summed over the edits);
 * **damaged**: edits whose result lost a cell the after part keeps, one the instruction did not name;
+* **exact among the passed**: edits where some answer that passed the checks was exact, chosen or not
+  (what a better ranking of the answers could reach);
 * **seconds**: of the search, p50, p95 and max.
 
 An edit whose part the model refuses (its prompt longer than the model reads) counts as no valid
@@ -104,6 +106,7 @@ def summarize_edits(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
         **figures(records),
         # the edits a change answers: how many, how many answers named its surfaces, how many were exact
         "changes": {"edits": len(changes), "surfaces_named": len(named), "exact": sum(r["exact"] for r in changes)},
+        "exact_among_passed": sum(r.get("exact_among_passed", r["exact"]) for r in records) / len(records),
         "by_group": {k: figures(v) for k, v in sorted(groups.items())},
         "by_kind": {k: figures(v) for k, v in sorted(kinds.items())},
     }
@@ -125,6 +128,11 @@ def report_lines(summary: dict[str, Any]) -> list[str]:
         if g.get("edits")
     ]
     lines = markdown_table(header, rows)
+    if "exact_among_passed" in summary:
+        lines += [
+            "",
+            f"Some answer that passed was exact for {number_text(summary['exact_among_passed'])} of the edits.",
+        ]
     changes = summary.get("changes")
     if changes and changes["edits"]:
         lines += [
@@ -182,6 +190,7 @@ def evaluate_edits(
             except CsgptError as e:  # a part the model cannot read (too long a prompt): no answer, counted
                 result, refused = None, str(e)
             score = score_edit(result.cells if result is not None and result.passed else None, row)
+            passed = [c.verdict.answer.cells for c in result.candidates if c.passed] if result is not None else []
             record = {
                 "edit_id": row["edit_id"],
                 "family": row["family"],
@@ -189,6 +198,7 @@ def evaluate_edits(
                 "instruction": said[row["edit_id"]],
                 "valid": result is not None and result.passed,
                 "exact": score.exact,
+                "exact_among_passed": any(score_edit(cells, row).exact for cells in passed),
                 "kept": score.kept,
                 "to_keep": score.to_keep,
                 "damaged": list(score.damaged),

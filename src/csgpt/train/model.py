@@ -37,6 +37,7 @@ def build_tokenizer(config: TrainConfig, train_rows: Sequence[dict[str, Any]]) -
             raise CsgptError(f"the tokenizer of {config.base_model} has no eos token, which ends every target")
         if tokenizer.pad_token_id is None:
             tokenizer.pad_token = tokenizer.eos_token
+        tokenizer.model_max_length = config.context_length
         return tokenizer
 
     def texts() -> Any:
@@ -93,6 +94,10 @@ def build_model(config: TrainConfig, tokenizer: Any, dtype: Any = "auto") -> Any
                 f"cannot load --base-model {config.base_model!r} ({e}); give a folder written by save_pretrained, "
                 "or a hub id on a machine that can reach the hub"
             ) from e
+        # A longer --context-length than the base model was made for: its rotary positions reach on, and the
+        # config says so (what the card, and the model's next user, read).
+        if getattr(model.config, "max_position_embeddings", config.context_length) < config.context_length:
+            model.config.max_position_embeddings = config.context_length
     if config.gradient_checkpointing:
         model.gradient_checkpointing_enable()
         model.config.use_cache = False
