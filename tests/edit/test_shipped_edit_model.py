@@ -72,3 +72,17 @@ def test_the_shipped_edit_model_narrows_the_bolt_holes_by_changing_their_cylinde
     after = {s for c in result.cells for s in c.surfaces}
     assert sorted((type(s), s.r) for s in after - before) == [(ZCylinder, 3.0)] * 4  # each radius 1 mm smaller
     assert sorted(s.r for s in before - after) == [4.0] * 4  # the old holes gone, every other surface as it was
+
+
+def test_the_shipped_edit_model_widens_the_one_hole_an_instruction_places():
+    # The part is moved 10 mm along x first: the place is in the part's own frame, as its file has it.
+    from csgpt.dataset.canonical import shifted
+    from csgpt.script import read_script, write_script
+
+    part = read_script((EXAMPLES_DIR / "pillow_block.py").read_text())
+    moved = write_script(shifted(part.cells, (10.0, 0.0, 0.0)))
+    result = edit(moved, "make the bolt hole at (x=102.0, y=40.0) 2 mm wider", num_candidates=4, time_limit=30)
+    assert result.passed, result.why_none()
+    assert result.changed == ("S9",)  # the hole at (92, 40) in the prompt's frame, no other
+    after = {s for c in result.own_frame(result.cells) for s in c.surfaces}
+    assert ZCylinder(x0=102.0, y0=40.0, r=5.0) in after  # 1 mm more radius, back in the part's own frame

@@ -22,6 +22,7 @@ places it names, :mod:`csgpt.edit.places`, and change the part the way its words
 from __future__ import annotations
 
 import math
+import re
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -465,7 +466,31 @@ def _changes(
         stopped = None if s.finished else "it did not end within the token limit or the time limit"
         verdict = judge_edit(text, before) if stopped is None else EditVerdict(None, {"parses": False})
         found.append(EditCandidate(text, line_log_prob + s.log_prob, verdict, stopped, line_log_prob, len(s.ids)))
+    # A step's sign is what the model gets wrong most: its greedy answer is tried the other way round
+    # too, scored by the model, and the instruction's words choose between them (see _preference).
+    if samples and samples[0].finished:
+        other = _STEP_SIGN.sub(lambda m: " - " if m[1] == "+" else " + ", samples[0].text)
+        log_prob, tokens = _answer_log_prob(loaded, ids, other)
+        text = head + other
+        found.append(
+            EditCandidate(text, line_log_prob + log_prob, judge_edit(text, before), None, line_log_prob, tokens)
+        )
     return found
+
+
+_STEP_SIGN = re.compile(r" ([+-]) ")
+"""The sign of a step in a changed surface's line (``10.0 + 5.0``; a negative number has no space after its sign)."""
+
+
+def _answer_log_prob(loaded: LoadedModel, ids: Sequence[int], text: str) -> tuple[float, int]:
+    """The model's log-probability of ``text``, then its end, after ``ids``; and how many tokens that is."""
+    import torch
+
+    tokens = [*loaded.tokenizer(text, add_special_tokens=False)["input_ids"], loaded.tokenizer.eos_token_id]
+    with torch.inference_mode():
+        logits = loaded.model(torch.tensor([[*ids, *tokens]])).logits[0, len(ids) - 1 : -1].float()
+    picked = torch.log_softmax(logits, dim=-1).gather(1, torch.tensor(tokens)[:, None])
+    return float(picked.sum()), len(tokens)
 
 
 def _first_lines(
