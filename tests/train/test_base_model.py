@@ -85,3 +85,14 @@ def test_a_missing_base_model(tmp_path, data_dir):
 def test_lora_targets_must_exist(base_model, data_dir, tmp_path):
     with pytest.raises(CsgptError, match="--lora-targets c_attn"):
         train(data_dir, tmp_path / "m", base_config(base_model, lora=True, lora_targets="c_attn"))
+
+
+def test_a_longer_context_than_the_base_models_is_written_in_its_config(base_model, data_dir, tmp_path):
+    from transformers import AutoConfig, AutoTokenizer
+
+    assert AutoConfig.from_pretrained(base_model).max_position_embeddings == 2048
+    out = tmp_path / "model"
+    train(data_dir, out, base_config(base_model, max_steps=1, context_length=4096))
+    assert AutoConfig.from_pretrained(out).max_position_embeddings == 4096  # what the next user reads
+    assert AutoTokenizer.from_pretrained(out).model_max_length == 4096
+    assert read_model_card(out)["prompt"]["context_length"] == 4096
