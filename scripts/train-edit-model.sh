@@ -4,7 +4,7 @@
 # moved, then the shipped no-text completion model fine-tuned on all three (it already writes cells;
 # the edit rows teach it the remove and change lines and the instruction).
 # Needs `make real-parts` (kept in build/real-parts/). On 2 CPU cores: triples and their conversion
-# (about 15 minutes), the rows (5 minutes), the training at one thread (about 45 minutes), the
+# (about 15 minutes), the rows (5 minutes), the training at one thread (about 70 minutes), the
 # evaluation (about 10 minutes).
 #
 #   bash scripts/train-edit-model.sh [WORK_DIR]
@@ -13,6 +13,7 @@ WORK=${1:-build/edit-recipe}
 BIN=${BIN:-.venv/bin}
 STEPS=${STEPS:-4000}
 MORE_STEPS=${MORE_STEPS:-3000}
+LONG_STEPS=${LONG_STEPS:-2000}
 
 make real-parts
 "$BIN/csgpt" synth --edits -n 1500 -o "$WORK/triples" --seed 0
@@ -24,13 +25,16 @@ make real-parts
 "$BIN/csgpt" dataset kicad=build/real-parts/kicad abc=build/real-parts/abc-large mfcad=build/real-parts/mfcad \
     --holes --removal-max-cells 14 --removals-per-part 3 -o "$WORK/data"
 
-# Two stages: 4000 steps at 1e-3 from the no-text model, then 3000 more at 5e-4. The eval loss rises
-# a little in the second (0.228 to 0.238) but the edits get better (family edits exact 0.358 to
-# 0.417, holes and pins 0.467 to 0.511 on the test split), so the second stage ships.
+# Three stages: 4000 steps at 1e-3 from the no-text model, then 3000 more at 5e-4 (the eval loss rises
+# a little in the second, 0.228 to 0.238, but the edits get better: family edits exact 0.358 to 0.417,
+# holes and pins 0.467 to 0.511 on the test split), then 2000 at 3e-4 reading 2,048 tokens, so that
+# the parts of up to 14 cells whose prompts are longer than 1,024 tokens (KiCad's) train and edit too.
 "$BIN/csgpt" train "$WORK/data" -o "$WORK/model-1" --preset tiny --base-model src/csgpt/models/no-text --no-text \
     --max-steps "$STEPS" --lr 0.001 --warmup-steps 100 --threads 1
-"$BIN/csgpt" train "$WORK/data" -o "$WORK/model" --preset tiny --base-model "$WORK/model-1" --no-text \
+"$BIN/csgpt" train "$WORK/data" -o "$WORK/model-2" --preset tiny --base-model "$WORK/model-1" --no-text \
     --max-steps "$MORE_STEPS" --lr 0.0005 --warmup-steps 50 --threads 1
+"$BIN/csgpt" train "$WORK/data" -o "$WORK/model" --preset tiny --base-model "$WORK/model-2" --no-text \
+    --max-steps "$LONG_STEPS" --lr 0.0003 --warmup-steps 50 --threads 1 --context-length 2048
 
 "$BIN/csgpt" evaluate --task edit --model "$WORK/model" --data "$WORK/data" -o "$WORK/eval"
 "$BIN/python" -m csgpt.evaluate.ship "$WORK/model" src/csgpt/models/edit --edit-evaluation "$WORK/eval"

@@ -50,6 +50,8 @@ def test_a_change_edits_at_a_place_when_a_changed_surface_passes_through_it():
         (NARROW_RIGHT, [right], 1),
         (MOVE_LEFT, [left, moved_to], 2),  # the hole moved from one place to the other
         (NARROW_LEFT, [Place(((2, 5.0),))], 0),  # no cylinder across z: a place on z names no hole of this part
+        ("# change: S2\nS2 = openmc.XPlane(x0=20.0 + 1.0)\n", [Place(((0, 20.0), (1, 10.0)))], 0),  # no hole there
+        ("# change: S2\nS2 = openmc.XPlane(x0=20.0 + 1.0)\n", [Place(((0, 20.0),))], 1),  # the face at x=20
     ):
         verdict = judge_edit(text, part)
         assert verdict.passed, verdict.problems
@@ -76,12 +78,15 @@ def test_answers_at_the_named_place_rank_before_likelier_ones_elsewhere():
 def test_the_steps_a_number_may_move_by_come_from_the_instruction():
     from csgpt.edit.steps import instruction_numbers, steps_for
 
-    assert instruction_numbers("move the hole at (x=18.5, y=73.0) 0.5 mm along -x") == (18.5, 73.0, 0.5)
-    assert instruction_numbers("make the plate thicker") == ()
+    said = "move the hole at (x=18.5, y=73.0) 0.5 mm along -x"
+    assert instruction_numbers(said) == ((0.5,), ((0, 18.5), (1, 73.0)))  # the sizes; the place's coordinates apart
+    assert instruction_numbers("make the plate thicker") == ((), ())
     assert steps_for(instruction_numbers("2 mm narrower"), 3.0) == ("1.0", "2.0")  # 2, half of it; 3 less 2, less 1
     steps = steps_for(instruction_numbers("from 10 mm to 12 mm"), 10.0)
     assert "2.0" in steps and "1.0" in steps and "0.0" not in steps  # the difference, half of it; never no move
-    assert steps_for((), 5.0) == ()
+    assert steps_for(instruction_numbers("move the hole at (x=8.0, y=40.0) to (x=10.0, y=40.0)"), 8.0, 0) == ("2.0",)
+    assert "38.3" not in steps_for(instruction_numbers("make the hole at (x=38.5, y=18.75) 0.2 mm wider"), 5.0)
+    assert steps_for(((), ()), 5.0) == ()
 
 
 def test_the_names_at_a_place_are_the_cells_holding_it_and_the_surfaces_through_it():

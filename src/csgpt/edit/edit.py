@@ -43,7 +43,7 @@ from csgpt.dataset.canonical import shifted
 from csgpt.edit.checks import EditVerdict, judge_edit
 from csgpt.edit.directions import agreements, said_moves, said_volume_change
 from csgpt.edit.places import in_prompt_frame, named_places, names_at, places_edited
-from csgpt.edit.steps import instruction_numbers, steps_for
+from csgpt.edit.steps import NO_NUMBERS, Numbers, instruction_numbers, steps_for
 from csgpt.errors import CsgptError
 from csgpt.script import Script, read_script, write_script
 from csgpt.script.edits import (
@@ -293,7 +293,7 @@ def _first_line_grammar(cells: Sequence[str], surfaces: Sequence[str]) -> str:
     return "\n".join(rules) + "\n"
 
 
-def _change_grammar(part: Script, names: Sequence[str], limits: GrammarLimits, numbers: Sequence[float] = ()) -> str:
+def _change_grammar(part: Script, names: Sequence[str], limits: GrammarLimits, numbers: Numbers = NO_NUMBERS) -> str:
     """The grammar of what follows a change line naming ``names``: each surface again, its old numbers
     written, the model choosing only which of them move (one at least: a surface named is a surface
     changed), which way and by how much: by a step the instruction's ``numbers`` make
@@ -305,7 +305,8 @@ def _change_grammar(part: Script, names: Sequence[str], limits: GrammarLimits, n
         same, moved, either = [], [], []
         for i, (key, v) in enumerate(parameters(surface).items()):
             old = quoted(f"{key}={format_number(v)}")
-            sizes = " | ".join(quoted(size) for size in steps_for(numbers, v))
+            axis = "xyz".index(key[0]) if key in ("x0", "y0", "z0") else None  # a position, or a radius
+            sizes = " | ".join(quoted(size) for size in steps_for(numbers, v, axis))
             move = f"move{k}x{i}" if sizes else "move"
             if sizes:
                 rules += [f'{move} ::= " + " ({sizes}) | " - " ({sizes})', f'step{k}x{i} ::= "" | {move}']
@@ -369,7 +370,7 @@ class _Answers:
     loaded: LoadedModel
     prompt_ids: Sequence[int]
     before: Script
-    numbers: Sequence[float]
+    numbers: Numbers
     decoding: DecodingConfig
     limits: GrammarLimits
     deadline: Deadline
@@ -429,7 +430,7 @@ def _changes(
     line_log_prob: float,
     count: int,
     before: Script,
-    numbers: Sequence[float],
+    numbers: Numbers,
     decoding: DecodingConfig,
     limits: GrammarLimits,
     deadline: Deadline,

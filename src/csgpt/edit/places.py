@@ -26,7 +26,7 @@ from csgpt.script.edits import EditAnswer
 from csgpt.script.model import Script
 from csgpt.script.writer import format_number
 
-__all__ = ["Place", "in_prompt_frame", "named_places", "names_at", "places_edited"]
+__all__ = ["Place", "in_prompt_frame", "named_places", "names_at", "places_edited", "without_places"]
 
 AXES = "xyz"
 TOLERANCE = 0.1
@@ -69,6 +69,15 @@ def _written(match: re.Match[str], place: Place) -> str:
     return "(" + ", ".join(f"{AXES[axis]}={format_number(value)}" for axis, value in place.at) + ")"
 
 
+def without_places(instruction: str) -> str:
+    """The instruction with each place it names left out (its coordinates are no sizes)."""
+    out, end = [], 0
+    for match, _ in _places(instruction):
+        out.append(instruction[end : match.start()])
+        end = match.end()
+    return "".join([*out, instruction[end:]])
+
+
 def in_prompt_frame(instruction: str, shift: Sequence[float]) -> str:
     """The instruction with its places moved by ``shift`` (what moves the part into the prompt's frame);
     unchanged when the shift is none."""
@@ -87,19 +96,19 @@ def _in_box(cell: Cell, place: Place) -> bool:
 
 
 def _through(surface: Surface, place: Place) -> bool:
-    """Whether the surface passes through the place: a plane at one of its coordinates, or a cylinder
-    whose axis meets it (on the coordinates it names across the axis)."""
+    """Whether the surface passes through the place: a cylinder whose axis meets it (on the coordinates it
+    names across the axis), or a plane at a place of one coordinate, its own."""
     values = parameters(surface)
     named = dict(place.at)
     if "r" in values:  # an axis-aligned cylinder: its axis's two coordinates across (x0, y0 of a ZCylinder)
         across = [(AXES.index(key[0]), v) for key, v in values.items() if key != "r"]
         given = [(axis, v) for axis, v in across if axis in named]
         return bool(given) and all(abs(named[axis] - v) <= TOLERANCE for axis, v in given)
-    if len(values) == 1:  # an axis-aligned plane, x0= / y0= / z0=
+    if len(values) == 1 and len(named) == 1:  # an axis-aligned plane (x0=...), at a place of that one coordinate
         ((key, v),) = values.items()
         axis = AXES.index(key[0])
         return axis in named and abs(named[axis] - v) <= TOLERANCE
-    return False
+    return False  # a plane at one of a hole's two coordinates (x=18.5 of (x=18.5, y=73.0)) names no hole
 
 
 def places_edited(answer: EditAnswer, before: Script, places: Sequence[Place]) -> int:
