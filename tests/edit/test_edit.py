@@ -47,15 +47,15 @@ def test_the_command_says_what_is_wrong(tmp_path, capsys):
 
 def test_a_part_too_large_for_the_model_is_refused_saying_so():
     pytest.importorskip("torch")
-    planes = "\n".join(f"S{k + 5} = openmc.ZPlane(z0={k}.0)" for k in range(41))
+    planes = "\n".join(f"S{k + 5} = openmc.ZPlane(z0={k}.0)" for k in range(91))
     cells = "\n".join(
-        f"C{k + 1} = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S{k + 5} & -S{k + 6})" for k in range(40)
+        f"C{k + 1} = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S{k + 5} & -S{k + 6})" for k in range(90)
     )
     stack = (
         "import openmc\nS1 = openmc.XPlane(x0=0.0)\nS2 = openmc.XPlane(x0=10.0)\nS3 = openmc.YPlane(y0=0.0)\n"
         f"S4 = openmc.YPlane(y0=10.0)\n{planes}\n{cells}\n"
-    )  # 40 slabs stacked: a valid part, too long a prompt
-    with pytest.raises(CsgptError, match="edits parts of up to about 14 cells, and this one has 40"):
+    )  # 90 slabs stacked: a valid part, too long a prompt
+    with pytest.raises(CsgptError, match="edits parts of up to about 14 cells, and this one has 90"):
         edit(stack, "make it thicker")
 
 
