@@ -55,7 +55,8 @@ class AxisPlane:
         raise NotImplementedError
 
     def evaluate(self, points: Points) -> NDArray[np.float64]:
-        return np.asarray(points, dtype=float)[..., self.axis] - self.offset
+        values: NDArray[np.float64] = np.asarray(points, dtype=float)[..., self.axis] - self.offset
+        return values
 
 
 class AxisCylinder:
@@ -76,7 +77,8 @@ class AxisCylinder:
         p = np.asarray(points, dtype=float)
         u, v = other_axes(self.axis)
         cu, cv = self.center
-        return (p[..., u] - cu) ** 2 + (p[..., v] - cv) ** 2 - self.r**2
+        values: NDArray[np.float64] = (p[..., u] - cu) ** 2 + (p[..., v] - cv) ** 2 - self.r**2
+        return values
 
 
 @dataclass(frozen=True, slots=True)
@@ -156,7 +158,8 @@ class Plane:
 
     def evaluate(self, points: Points) -> NDArray[np.float64]:
         p = np.asarray(points, dtype=float)
-        return self.a * p[..., 0] + self.b * p[..., 1] + self.c * p[..., 2] - self.d
+        values: NDArray[np.float64] = self.a * p[..., 0] + self.b * p[..., 1] + self.c * p[..., 2] - self.d
+        return values
 
 
 @dataclass(frozen=True, slots=True)

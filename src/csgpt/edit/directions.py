@@ -18,6 +18,7 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 
+from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import parameters
 from csgpt.csg.volume import cell_volume
 from csgpt.script.edits import EditAnswer
@@ -99,7 +100,7 @@ def said_moves(instruction: str) -> tuple[tuple[int, int], ...]:
     return tuple(("xyz".index(axis), 1 if sign == "+" else -1) for sign, axis in _MOVE.findall(instruction.lower()))
 
 
-def _volume(cells: Sequence) -> float:
+def _volume(cells: Sequence[Cell]) -> float:
     return sum(cell_volume(c) for c in cells)
 
 

@@ -265,6 +265,7 @@ def _preference(candidate: EditCandidate, before: Script, said: str) -> tuple[in
     asked, only because it is shorter.
     """
     answer = candidate.verdict.answer
+    assert answer is not None, "only answers that passed are ranked, and each has read"
     at = places_edited(answer, before, named_places(said))
     agree = agreements(answer, before, said_volume_change(said), said_moves(said))
     added = candidate.log_prob - candidate.line_log_prob
@@ -354,7 +355,9 @@ def _search(
     if (
         places
         and not deadline.expired
-        and not any(c.passed and places_edited(c.verdict.answer, before, places) for c in candidates)
+        and not any(
+            c.passed and c.verdict.answer and places_edited(c.verdict.answer, before, places) for c in candidates
+        )
     ):
         cells, surfaces = names_at(before, places)
         tried = {head for head, _, _ in lines}

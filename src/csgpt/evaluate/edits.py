@@ -190,7 +190,8 @@ def evaluate_edits(
             except CsgptError as e:  # a part the model cannot read (too long a prompt): no answer, counted
                 result, refused = None, str(e)
             score = score_edit(result.cells if result is not None and result.passed else None, row)
-            passed = [c.verdict.answer.cells for c in result.candidates if c.passed] if result is not None else []
+            answers = [c.verdict.answer for c in result.candidates if c.passed] if result is not None else []
+            passed = [answer.cells for answer in answers if answer is not None]
             record = {
                 "edit_id": row["edit_id"],
                 "family": row["family"],

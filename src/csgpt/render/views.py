@@ -313,7 +313,8 @@ def _downsample(image: Array, factor: int) -> Array:
     if factor == 1:
         return image
     total = sum(image[i::factor, j::factor] for i in range(factor) for j in range(factor))
-    return np.asarray(total) / (factor * factor)
+    mean: Array = np.asarray(total) / (factor * factor)
+    return mean
 
 
 def render(

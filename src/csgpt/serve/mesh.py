@@ -57,7 +57,8 @@ def surface_distance(surface: Surface, points: NDArray[np.float64]) -> NDArray[n
     """The distance of each point from the surface (mm)."""
     p = np.asarray(points, dtype=float)
     if isinstance(surface, AxisPlane):
-        return np.abs(p[..., surface.axis] - surface.offset)
+        distance: NDArray[np.float64] = np.abs(p[..., surface.axis] - surface.offset)
+        return distance
     if isinstance(surface, (AxisCylinder, Cylinder)):
         squared = np.maximum(surface.evaluate(p) + surface.r**2, 0.0)
         return np.abs(np.sqrt(squared) - surface.r)
