@@ -1,5 +1,5 @@
 from csgpt.edit.checks import judge_edit
-from csgpt.edit.edit import EditCandidate, _preference
+from csgpt.edit.edit import EditCandidate, _preference, _Said
 from csgpt.edit.places import Place, in_prompt_frame, named_places, names_at, places_edited
 from csgpt.script import read_script
 
@@ -71,8 +71,8 @@ def test_answers_at_the_named_place_rank_before_likelier_ones_elsewhere():
     likely = EditCandidate(NARROW_RIGHT, -0.5, judge_edit(NARROW_RIGHT, part), line_log_prob=-0.4)
     unlikely = EditCandidate(NARROW_LEFT, -3.0, judge_edit(NARROW_LEFT, part), line_log_prob=-2.9)
     said = "make the hole at (x=10.0, y=10.0) 2 mm narrower"
-    assert max([likely, unlikely], key=lambda c: _preference(c, part, said)) is unlikely
-    assert max([likely, unlikely], key=lambda c: _preference(c, part, "make a hole 2 mm narrower")) is likely
+    assert max([likely, unlikely], key=lambda c: _preference(c, part, _Said.of(said))) is unlikely
+    assert max([likely, unlikely], key=lambda c: _preference(c, part, _Said.of("make a hole 2 mm narrower"))) is likely
 
 
 def test_the_steps_a_number_may_move_by_come_from_the_instruction():

@@ -21,6 +21,7 @@ from collections.abc import Sequence
 from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import parameters
 from csgpt.csg.volume import cell_volume
+from csgpt.edit.places import position_axis
 from csgpt.script.edits import EditAnswer
 from csgpt.script.model import Script
 
@@ -109,7 +110,7 @@ def _moved_along(answer: EditAnswer, before: Script, axis: int) -> list[float]:
     steps = []
     for name in answer.changed:
         old, new = parameters(before.names[name]), parameters(answer.added.names[name])
-        steps += [new[key] - old[key] for key in old if key != "r" and key[0] == "xyz"[axis]]
+        steps += [new[key] - old[key] for key in old if position_axis(key) == axis]
     return steps
 
 

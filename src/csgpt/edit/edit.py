@@ -42,7 +42,7 @@ from csgpt.csg.surfaces import parameters
 from csgpt.dataset.canonical import shifted
 from csgpt.edit.checks import EditVerdict, judge_edit
 from csgpt.edit.directions import agreements, said_moves, said_volume_change
-from csgpt.edit.places import in_prompt_frame, named_places, names_at, places_edited
+from csgpt.edit.places import Place, in_prompt_frame, named_places, names_at, places_edited, position_axis
 from csgpt.edit.steps import NO_NUMBERS, Numbers, instruction_numbers, steps_for
 from csgpt.errors import CsgptError
 from csgpt.script import Script, read_script, write_script
@@ -227,7 +227,8 @@ def edit(
     with decoding_threads(decoding.threads):
         candidates = _search(loaded, prompt, before, said, decoding, limits, deadline, say)
     passed = [c for c in candidates if c.passed]
-    best = max(passed, key=lambda c: _preference(c, before, said)) if passed else None
+    held = _Said.of(said)
+    best = max(passed, key=lambda c: _preference(c, before, held)) if passed else None
     return EditResult(
         instruction.strip(),
         before,
@@ -254,9 +255,23 @@ def _check_prompt_format(loaded: LoadedModel) -> None:
         )
 
 
-def _preference(candidate: EditCandidate, before: Script, said: str) -> tuple[int, int, float, float]:
+@dataclass(frozen=True)
+class _Said:
+    """What an instruction says that an answer can be held to, read once: its places, which way its words
+    change the part's volume, and the signed axes of its moves."""
+
+    places: tuple[Place, ...]
+    volume_change: int
+    moves: tuple[tuple[int, int], ...]
+
+    @classmethod
+    def of(cls, instruction: str) -> _Said:
+        return cls(named_places(instruction), said_volume_change(instruction), said_moves(instruction))
+
+
+def _preference(candidate: EditCandidate, before: Script, said: _Said) -> tuple[int, int, float, float]:
     """How the answers that passed are ranked: those that edit at more of the places the instruction
-    ``said`` names first (:mod:`csgpt.edit.places`: an edit elsewhere is wrong whatever else it does),
+    names first (:mod:`csgpt.edit.places`: an edit elsewhere is wrong whatever else it does),
     then those that change the part more the way its words say (:mod:`csgpt.edit.directions`), then
     the most likely remove (or change) line, then the most likely cells per token.
 
@@ -266,8 +281,8 @@ def _preference(candidate: EditCandidate, before: Script, said: str) -> tuple[in
     """
     answer = candidate.verdict.answer
     assert answer is not None, "only answers that passed are ranked, and each has read"
-    at = places_edited(answer, before, named_places(said))
-    agree = agreements(answer, before, said_volume_change(said), said_moves(said))
+    at = places_edited(answer, before, said.places)
+    agree = agreements(answer, before, said.volume_change, said.moves)
     added = candidate.log_prob - candidate.line_log_prob
     return at, agree, candidate.line_log_prob, added / max(1, candidate.tokens)
 
@@ -306,8 +321,7 @@ def _change_grammar(part: Script, names: Sequence[str], limits: GrammarLimits, n
         same, moved, either = [], [], []
         for i, (key, v) in enumerate(parameters(surface).items()):
             old = quoted(f"{key}={format_number(v)}")
-            axis = "xyz".index(key[0]) if key in ("x0", "y0", "z0") else None  # a position, or a radius
-            sizes = " | ".join(quoted(size) for size in steps_for(numbers, v, axis))
+            sizes = " | ".join(quoted(size) for size in steps_for(numbers, v, position_axis(key)))
             move = f"move{k}x{i}" if sizes else "move"
             if sizes:
                 rules += [f'{move} ::= " + " ({sizes}) | " - " ({sizes})', f'step{k}x{i} ::= "" | {move}']

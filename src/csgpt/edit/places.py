@@ -26,7 +26,7 @@ from csgpt.script.edits import EditAnswer
 from csgpt.script.model import Script
 from csgpt.script.writer import format_number
 
-__all__ = ["Place", "in_prompt_frame", "named_places", "names_at", "places_edited", "without_places"]
+__all__ = ["Place", "in_prompt_frame", "named_places", "names_at", "places_edited", "position_axis", "without_places"]
 
 AXES = "xyz"
 TOLERANCE = 0.1
@@ -95,18 +95,22 @@ def _in_box(cell: Cell, place: Place) -> bool:
     return all(box[axis][0] - TOLERANCE <= value <= box[axis][1] + TOLERANCE for axis, value in place.at)
 
 
+def position_axis(key: str) -> int | None:
+    """The axis a surface's number places it on (``x0``, ``y0``, ``z0``), or None (a radius, a tilted plane's)."""
+    return AXES.index(key[0]) if key in ("x0", "y0", "z0") else None
+
+
 def _through(surface: Surface, place: Place) -> bool:
     """Whether the surface passes through the place: a cylinder whose axis meets it (on the coordinates it
     names across the axis), or a plane at a place of one coordinate, its own."""
     values = parameters(surface)
     named = dict(place.at)
     if "r" in values:  # an axis-aligned cylinder: its axis's two coordinates across (x0, y0 of a ZCylinder)
-        across = [(AXES.index(key[0]), v) for key, v in values.items() if key != "r"]
-        given = [(axis, v) for axis, v in across if axis in named]
-        return bool(given) and all(abs(named[axis] - v) <= TOLERANCE for axis, v in given)
+        given = [(position_axis(key), v) for key, v in values.items() if position_axis(key) in named]
+        return bool(given) and all(abs(named[axis] - v) <= TOLERANCE for axis, v in given if axis is not None)
     if len(values) == 1 and len(named) == 1:  # an axis-aligned plane (x0=...), at a place of that one coordinate
         ((key, v),) = values.items()
-        axis = AXES.index(key[0])
+        axis = position_axis(key)
         return axis in named and abs(named[axis] - v) <= TOLERANCE
     return False  # a plane at one of a hole's two coordinates (x=18.5 of (x=18.5, y=73.0)) names no hole
 
