@@ -16,6 +16,7 @@ from __future__ import annotations
 import ast
 import math
 import re
+import threading
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -205,12 +206,21 @@ def _ascii_code(text: str, source: str) -> None:
             )
 
 
+# CPython 3.11 keeps the AST converter's recursion depth in state shared by threads: parses at once can
+# fail with "SystemError: AST constructor recursion depth mismatch" (the server reads answers from
+# many threads), and warnings.catch_warnings is not thread-safe either. One parse at a time.
+_PARSE_LOCK = threading.Lock()
+
+
 def _parse(text: str, source: str, limits: Limits) -> ast.Module:
     if len(text) > limits.max_chars:
         raise ScriptError(f"script is {len(text)} characters, more than {limits.max_chars}", 1, 1, source)
     _ascii_code(text, source)
     try:
-        with warnings.catch_warnings():  # Python's own warnings on odd literals: the reader says what is wrong
+        with (
+            _PARSE_LOCK,
+            warnings.catch_warnings(),
+        ):  # Python's own warnings on odd literals: the reader says what is wrong
             warnings.simplefilter("ignore", SyntaxWarning)
             return ast.parse(text, filename=source)
     except SyntaxError as e:
