@@ -4,9 +4,9 @@ apart, say each piece, count and placement of the note, and are drawn the same f
 import pytest
 
 from csgpt.annotate.describe import MAX_FEATURES, describe_cells
+from csgpt.annotate.following import NOUNS, PLACEMENTS
 from csgpt.annotate.phrasings import HELDOUT, TRAINING, phrase, row_seed
 from csgpt.errors import CsgptError
-from csgpt.evaluate.text_following import NOUNS, PLACEMENTS
 from csgpt.examples import EXAMPLES
 
 TABLES = {"train": TRAINING, "heldout": HELDOUT}

@@ -131,3 +131,19 @@ def test_cli_bad_input_exits_2(model_dir, source, tmp_path, capsys):
     status = main(["complete", str(script), "-o", str(tmp_path / "o"), "--model", str(model_dir), "--reuse", "S42"])
     assert status == 2 and "S42" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_the_best_candidate_has_most_of_the_text_then_the_highest_log_probability():
+    from csgpt.complete import Candidate, best_of
+    from csgpt.complete.verdict import CHECKS, Verdict
+
+    passed, failed = Verdict(None, dict.fromkeys(CHECKS, True)), Verdict(None, {"parses": False}, ("it did not parse",))
+    likely = Candidate("a", -1.0, 3, passed, follows=0.5)
+    follows = Candidate("b", -9.0, 3, passed, follows=1.0)
+    follows_likelier = Candidate("c", -5.0, 3, passed, follows=1.0)
+    unread = Candidate("d", -0.5, 3, failed)
+    assert best_of([likely, follows, follows_likelier, unread]) is follows_likelier
+    assert best_of([likely, unread]) is likely
+    without_text = [Candidate("a", -2.0, 3, passed), Candidate("b", -1.0, 3, passed)]
+    assert best_of(without_text) is without_text[1]
+    assert best_of([unread]) is None

@@ -110,3 +110,17 @@ def test_the_default_model_completes_one_cell_of_a_real_part(tmp_path):
             break
     assert result.best is not None, result.why_none()
     assert all(result.checks.values()) and len(result.cells) >= 1
+
+
+def test_with_a_text_each_passed_candidate_says_how_much_of_it_it_has():
+    """The shipped text model on the box: the answer is chosen by the describer's reading of the text first."""
+    from pathlib import Path
+
+    from csgpt.complete import complete
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "simple" / "box.py"
+    result = complete(example, text="cylindrical boss on top", seed=0)
+    assert result.best is not None, result.why_none()
+    passed = [c for c in result.candidates if c.passed]
+    assert all(c.follows is not None and 0.0 <= c.follows <= 1.0 for c in passed)
+    assert result.best.follows == max(c.follows for c in passed)

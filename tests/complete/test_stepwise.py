@@ -216,3 +216,16 @@ def test_twins_within_the_input_are_the_users_and_do_not_reject_a_step():
     context = read_script(PLATE.replace("C1 =", "S7 = openmc.ZPlane(z0=5.0)\nC1 ="))
     step = "S8 = openmc.ZPlane(z0=9.0)\nC2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S6 & -S8)\n"
     assert stepwise._step_problem(step, context)[0] is None
+
+
+def test_once_a_candidate_ends_those_already_less_likely_stop_and_likelier_ones_grow_on():
+    """With a text the search calls this only for an ended candidate that has all the text says."""
+    from csgpt.complete.sampling import Sample
+    from csgpt.complete.stepwise import Grown, _stop_outranked
+
+    ended = Grown(Sample((1,), ("a",), (-2.0,), -0.5, True))  # log-probability -2.5 with its end marker
+    likelier = Grown(Sample((1,), ("a",), (-1.0,), 0.0, False))
+    less_likely = Grown(Sample((1, 2), ("a", "b"), (-2.0, -1.0), 0.0, False))
+    _stop_outranked([ended, likelier, less_likely], ended.sample.log_prob)
+    assert likelier.growing
+    assert not less_likely.growing and "less likely than a candidate that had ended" in less_likely.gave_up

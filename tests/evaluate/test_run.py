@@ -103,8 +103,8 @@ def test_held_out_phrasings_prompt_the_text_model_and_are_judged_against_the_des
     described, text_model_dir, tmp_path
 ):
     from csgpt.annotate.annotate import annotate_row
+    from csgpt.annotate.following import text_following
     from csgpt.dataset.build import iter_rows
-    from csgpt.evaluate.text_following import text_following
 
     tests = list(iter_rows(described, "test"))
     heldout = EvaluateOptions(limit=3, num_candidates=2, max_new_tokens=48, redraws=0, text_phrasing="heldout")

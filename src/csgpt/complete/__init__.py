@@ -8,7 +8,7 @@ and returns the most likely one that passes, within the time limit of its
 :class:`~csgpt.complete.settings.DecodingConfig` (:mod:`csgpt.complete.budget`).
 """
 
-from csgpt.complete.complete import Candidate, Completion, complete, read_input
+from csgpt.complete.complete import Candidate, Completion, best_of, complete, read_input
 from csgpt.complete.grammar import GrammarLimits, completion_grammar
 from csgpt.complete.model import DEFAULT_MODELS, LoadedModel, default_model_dir, load_model
 from csgpt.complete.outputs import completion_report, write_outputs
@@ -19,6 +19,7 @@ __all__ = [
     "CHECKS",
     "DEFAULT_MODELS",
     "Candidate",
+    "best_of",
     "Completion",
     "DecodingConfig",
     "GrammarLimits",

@@ -1,4 +1,4 @@
-"""Completing a partial part: prompt, grow k candidates under the grammar, check, pick the most likely that passes.
+"""Completing a partial part: prompt, grow k candidates under the grammar, check, pick the best that passes.
 
 The input is a script (text, file or :class:`~csgpt.script.Script`) or a STEP file, which is
 converted first (GEOUNED, verified) and moved to the origin as the training data were. The input
@@ -8,17 +8,23 @@ surfaces by the names of :attr:`Completion.input_script`. The settings and then 
 checked before the model is loaded (:mod:`csgpt.complete.inputs`): an input that is not a valid
 part is refused, since nothing sound can be built on it. The decoding settings are one
 :class:`~csgpt.complete.settings.DecodingConfig`; its time limit starts once the model is loaded,
-and when it is reached the search stops and the most likely candidate that passed so far wins.
+and when it is reached the search stops and the best candidate that passed so far wins.
+
+The best candidate is the most likely one that passed; with a text, the one that has most of what
+the text says (the describer reads the text and each candidate's cells:
+:mod:`csgpt.annotate.following`), and of those the most likely. A text in words the describer does
+not read leaves the choice to the model.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from csgpt.annotate.following import read_text, text_following_cells
 from csgpt.complete.budget import Deadline, Progress, ProgressCallback
 from csgpt.complete.grammar import GrammarLimits
 from csgpt.complete.inputs import (
@@ -39,7 +45,7 @@ from csgpt.csg.surfaces import Surface
 from csgpt.errors import CsgptError
 from csgpt.script import Script
 
-__all__ = ["STEP_SUFFIXES", "Candidate", "Completion", "DecodingConfig", "complete", "read_input"]
+__all__ = ["STEP_SUFFIXES", "Candidate", "Completion", "DecodingConfig", "best_of", "complete", "read_input"]
 
 DEFAULT_LIMITS = GrammarLimits()
 FAILURES = {
@@ -66,6 +72,9 @@ class Candidate:
         cut_short: whether it ends after its last sound cell without the model writing the end
             (it stopped growing: time was up, its redraws or its room ran out); its
             ``log_prob`` then lacks the end marker's.
+        follows: with a text, the share of what it says that this candidate has (the
+            describer's reading); None without a text, when it did not pass, or when the
+            describer reads nothing in the text.
     """
 
     text: str
@@ -75,6 +84,7 @@ class Candidate:
     redraws: int = 0
     unjudged: int = 0
     cut_short: bool = False
+    follows: float | None = None
 
     @property
     def passed(self) -> bool:
@@ -99,7 +109,7 @@ class Completion:
         reuse: the surfaces the completion had to use.
         text: the text of the prompt, if any.
         candidates: every candidate, in sampling order.
-        best: the most likely candidate that passed every check, or None.
+        best: the best candidate that passed every check (see the module's docstring), or None.
         seconds: wall time of model loading excluded, sampling and checks included.
         settings: the decoding settings and the model folder.
         timings: seconds of each stage (``sampling``, with the checks of each cell as it is
@@ -307,8 +317,9 @@ def _search(search: _Search) -> Completion:
     checking = time.perf_counter()
     candidates = _check_candidates(samples, prompt.script, prompt.reuse, deadline)
     timings = {"sampling": checking - start, "checks": time.perf_counter() - checking}
-    passed = [c for c in candidates if c.passed]
-    best = max(passed, key=lambda c: c.log_prob) if passed else None
+    if prompt.text is not None:
+        candidates = [_with_following(c, prompt.script, prompt.text) for c in candidates]
+    best = best_of(candidates)
     return Completion(
         prompt.script,
         prompt.input_script,
@@ -321,6 +332,32 @@ def _search(search: _Search) -> Completion:
         timings,
         timed_out,
     )
+
+
+def best_of(candidates: Sequence[Candidate]) -> Candidate | None:
+    """The candidate that passed with most of what the text says (:attr:`Candidate.follows`), then the most likely."""
+    passed = [c for c in candidates if c.passed]
+    return max(passed, key=lambda c: (c.follows or 0.0, c.log_prob)) if passed else None
+
+
+def _unbeaten(prompt: _Prompt) -> Callable[[tuple[Cell, ...]], bool] | None:
+    """Which ended candidates only a likelier one could beat (see :func:`best_of`).
+
+    Every one without a text, or with a text the describer reads nothing in (None); else one that
+    has all the text says.
+    """
+    text = prompt.text
+    if text is None or not read_text(text).features:
+        return None
+    return lambda cells: text_following_cells(prompt.script.cells, cells, text)["score"] == 1.0
+
+
+def _with_following(candidate: Candidate, context: Script, text: str) -> Candidate:
+    """The candidate with how much of ``text`` it has, when it passed."""
+    if not candidate.passed or candidate.script is None:
+        return candidate
+    score = text_following_cells(context.cells, candidate.script.cells, text)["score"]
+    return replace(candidate, follows=score)
 
 
 # Each candidate, why it stopped unfinished (None: it is whole), its cells drawn again, how many of
@@ -351,7 +388,14 @@ def _sample(search: _Search, deadline: Deadline) -> list[_Sampled]:
     }
     if decoding.stepwise:
         grown = grow_candidates(
-            loaded, prompt_ids, prompt.script, prompt.reuse, redraws=decoding.redraws, progress=say, **common
+            loaded,
+            prompt_ids,
+            prompt.script,
+            prompt.reuse,
+            redraws=decoding.redraws,
+            progress=say,
+            unbeaten=_unbeaten(prompt),
+            **common,
         )
         return [(g.sample, None if g.whole else g.gave_up, g.redraws, g.unjudged, g.cut_short) for g in grown]
 

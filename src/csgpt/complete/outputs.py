@@ -43,6 +43,7 @@ def completion_report(result: Completion) -> dict[str, Any]:
                 "redraws": c.redraws,
                 "unjudged": c.unjudged,
                 "cut_short": c.cut_short,
+                "follows": c.follows,
                 "checks": c.verdict.checks,
                 "problems": list(c.problems),
                 "text": c.text,

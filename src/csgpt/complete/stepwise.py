@@ -24,13 +24,15 @@ The search has a time limit (:class:`~csgpt.complete.budget.Deadline`), and spen
   when its cells may end);
 * a candidate that gives up, or is stopped by the time limit, whose cells so far use every reuse
   surface comes back ending after its last sound cell: a whole completion that passed every check;
+* once a candidate has ended, those already less likely stop: they could not be chosen (with a
+  text, once one has ended that has all the text says, see :func:`csgpt.complete.best_of`);
 * the deadline is looked at after every decoding step, and once it has passed every candidate
   stops where it stands (see :func:`grow_candidates`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import partial
 
@@ -212,6 +214,7 @@ def grow_candidates(
     redraws: int,
     deadline: Deadline | None = None,
     progress: ProgressCallback | None = None,
+    unbeaten: Callable[[tuple[Cell, ...]], bool] | None = None,
 ) -> list[Grown]:
     """Grow ``num`` candidates (one, greedy, at temperature 0) cell by cell, until each ends or stops, or time is up.
 
@@ -229,11 +232,15 @@ def grow_candidates(
         deadline: when time is up; then every candidate still growing stops (at its last sound
             cell when its cells may end there, see :meth:`Grown.stop`).
         progress: called at each round and about twice a second while decoding.
+        unbeaten: whether an ended candidate with these cells could be beaten only by a likelier
+            one (None: every ended candidate; the most likely that passes is the answer). Once one
+            such has ended, the candidates already less likely stop: none of them could be chosen.
     """
     say = progress or (lambda _: None)
     tokens = CellTokens(loaded.tokenizer)
     rows = [Grown(Sample((), (), (), 0.0, False)) for _ in range(1 if temperature == 0 else num)]
     round = 0
+    unbeatable: dict[int, bool] = {}  # by id(row), decided once a row has ended
 
     def report(stage: str) -> None:
         say(
@@ -276,8 +283,9 @@ def grow_candidates(
             tick=partial(report, f"round {round + 1}"),
         )
         round += 1
-        # Once one candidate has ended (and so passed), a rejected one gives up instead of drawing again.
-        settled = temperature == 0 or any(r.sample.finished for r in rows)
+        # Once one candidate has ended (and so passed) that only a likelier one could beat, a rejected
+        # one gives up instead of drawing again.
+        settled = temperature == 0 or any(unbeatable.get(id(r)) for r in rows)
         for row, sample in zip(growing, samples):
             if sample.late:
                 continue  # time is up: it stays as it stood before this round
@@ -297,11 +305,29 @@ def grow_candidates(
                     if problem is not None and problem.unjudged:
                         row.unjudged += 1
                     row.reject(sample, problem.reason if problem else "it does not parse", redraws, settled)
+        for r in rows:
+            if r.sample.finished and id(r) not in unbeatable:
+                unbeatable[id(r)] = unbeaten is None or unbeaten(r.cells)
+        winners = [r.sample.log_prob for r in rows if unbeatable.get(id(r))]
+        if winners:
+            _stop_outranked(rows, max(winners))
     for row in rows:
         if row.growing:
             row.end_allowed = not unused_surfaces(row.cells, reuse)
             row.stop(f"the time limit of {deadline.seconds:g} s was reached" if deadline else "it was stopped")
     return rows
+
+
+def _stop_outranked(rows: Sequence[Grown], ended: float) -> None:
+    """Stop the candidates less likely already than ``ended``, the log-probability of one that has ended.
+
+    A candidate's log-probability only falls as it grows, and once one has ended the others no
+    longer go back to a likelier earlier cell (a rejected step makes them give up), so what they
+    hold now bounds what they could end with: none of them could be chosen.
+    """
+    for r in rows:
+        if r.growing and r.sample.log_prob < ended:
+            r.stop("it was less likely than a candidate that had ended, so it could not be chosen")
 
 
 def _stop_without_room(rows: Sequence[Grown], max_new_tokens: int) -> None:

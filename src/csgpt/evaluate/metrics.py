@@ -28,6 +28,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+from csgpt.annotate.following import text_following_cells
 from csgpt.cad.checks import check_cells
 from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell
@@ -35,7 +36,6 @@ from csgpt.csg.checks import PartCheck, check_part
 from csgpt.errors import CsgptError, ScriptError
 from csgpt.evaluate.iou import iou
 from csgpt.evaluate.structure import completion_form, same_parameters, same_structure
-from csgpt.evaluate.text_following import text_following_cells
 from csgpt.script.model import Script
 from csgpt.script.reader import read_completion, read_script
 from csgpt.script.reuse import unused_surfaces
@@ -106,7 +106,7 @@ def pair_metrics(
         truth: the ground-truth completion, continuing the input's numbering.
         generated: the model's completion (untrusted text), or ``None`` when it produced none.
         text: what the completion should be (for text models); by default the input's ``# text:``
-            line. When there is one, ``text_following`` holds :func:`~csgpt.evaluate.text_following.text_following`'s
+            line. When there is one, ``text_following`` holds :func:`~csgpt.annotate.following.text_following`'s
             result, else ``None``.
         with_iou: whether to compute ``iou`` (the costliest metric); ``None`` when not.
 

@@ -85,6 +85,10 @@ def table1(summary: Mapping[str, Any], paper_variant: str = PAPER_BEST) -> list[
     if ours.get("text_following_pairs"):
         score = f"{number_text(ours.get('text_following'))} (of {ours['text_following_pairs']})"
         rows.append([EXTRA_METRICS["text_following"], score, NONE])
+        likeliest = number_text(ours.get("text_following_most_likely"))
+        rows.append(
+            ["Text following of the most likely candidate that passed (chosen without the text)", likeliest, NONE]
+        )
     rows.append(["Pairs", number_text(ours["pairs"]), NONE])
     return markdown_table(["Metric", "This run", f"Paper ({paper_variant})"], rows)
 
@@ -155,6 +159,10 @@ def _definitions() -> list[str]:
         "general planes are measured on the CAD kernel.",
         "- *Bounded non-empty cells*: completion cells of finite, positive volume, over all completion cells "
         "that were checked.",
+        "- *Text following*: the share of the facts a pair's text names (pieces, their holes, diameters, "
+        "placement, how many in all) that the describer finds in the completion; 0 without a completion. With a "
+        "text, the completion is the passed candidate with most of what the text says (the same reading), so "
+        "the row after it gives the most likely passed candidate's score: what the model writes first.",
         "- A completion that does not read fails every boolean and has no IoU and no cell count (Figure 5 leaves "
         "it out).",
     ]

@@ -73,6 +73,9 @@ def _table1(records: Sequence[Record]) -> tuple[dict[str, Any], dict[str, int]]:
     table["rejected_mean"] = _mean(rejected)[0]
     scores = (r["text_following"].get("score") for r in records if r.get("text_following"))
     table["text_following"], table["text_following_pairs"] = _mean(scores)
+    table["text_following_most_likely"] = _mean(
+        r.get("text_following_most_likely") or 0.0 for r in records if r.get("text_following")
+    )[0]
     return table, defined
 
 

@@ -3,8 +3,8 @@
 import pytest
 
 from csgpt.annotate.describe import MAX_FEATURES, describe_cells
+from csgpt.annotate.following import Named, TextFacts, named_features
 from csgpt.evaluate import read_text, text_following
-from csgpt.evaluate.text_following import Named, TextFacts, named_features
 from csgpt.examples import EXAMPLES
 from csgpt.script.writer import write_pair
 
