@@ -38,9 +38,16 @@ def forbidden(guard, step):
 def test_digits_that_lead_only_to_an_empty_cell_are_forbidden(guard):
     digits, _, _ = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S2 & -S")
     assert digits >= {"1", "2"}  # x > 10 and x < 0, or x < 10: nothing
-    assert "3" not in digits and "7" not in digits and "0" in digits  # y < 0 is not empty yet; no S0..
-    digits, _, _ = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S7 & -S")
-    assert "5" in digits and "6" in digits and "8" not in digits
+    assert "4" not in digits and "7" not in digits and "0" in digits  # y < 10 is not empty yet; no S0..
+    digits, _, _ = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S6 & -S")
+    assert "5" in digits and "6" in digits and "7" not in digits and "8" not in digits  # z > 5 and z < 0: empty
+
+
+def test_a_half_space_that_leaves_the_cell_no_way_to_touch_the_part_is_forbidden(guard):
+    digits, _, _ = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S2 & -S")
+    assert "3" in digits  # x > 10 and y < 0 meets the plate along an edge only: no cell there touches it
+    digits, _, _ = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S2 & +S")
+    assert "3" not in digits  # x > 10 and y > 0 still meets the plate's side x = 10 over an area
 
 
 def test_a_surface_written_already_or_a_plane_that_cuts_nothing_is_forbidden(guard):

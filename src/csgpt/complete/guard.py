@@ -12,7 +12,8 @@ from collections.abc import Sequence
 from typing import Any
 
 from csgpt.complete.verdict import cell_fault
-from csgpt.csg.aligned import axis_box
+from csgpt.csg import tolerances
+from csgpt.csg.aligned import Box, axis_box
 from csgpt.csg.cells import Cell, Halfspace, Sense
 from csgpt.csg.surfaces import AxisPlane, Surface
 from csgpt.errors import CsgptError, ScriptError
@@ -41,7 +42,9 @@ class ReferenceGuard:
 
     Where a cell line stands at a reference (``+S`` or ``-S`` and the digits so far), it forbids
     the digits that lead only to half-spaces that may not follow (see :func:`_cuts`: written
-    already, emptying the cell's bounding box, or a plane that cuts nothing), and ending the
+    already, emptying the cell's bounding box, or a plane that cuts nothing; and those that
+    leave its box meeting the box of no cell before it over an area, so that it could touch
+    none of them), and ending the
     reference there when its half-space may not; and, looking one reference ahead, the sign
     tokens after which no half-space may follow. Where the cell could close, it forbids closing
     while the cell is unbounded or overlaps a cell before it, since more half-spaces may still
@@ -63,6 +66,7 @@ class ReferenceGuard:
         self.tokens, self.context, self.prefixes, self.before = tokens, context, prefixes, before
         self._names: dict[tuple[int, str], dict[str, Surface]] = {}
         self._live: dict[tuple[int, str, str, str], set[str]] = {}  # (row, head, refs, sign): see _live_after
+        self._boxes: dict[int, list[Box]] = {}  # by row: the boxes of the cells before its step
 
     def names(self, row: int, head: str) -> dict[str, Surface]:
         """The surfaces in scope after the step's whole lines, by number."""
@@ -102,12 +106,36 @@ class ReferenceGuard:
     def _live_after(
         self, row: int, head: str, refs: str, written: tuple[Halfspace, ...], sign: str, names: dict[str, Surface]
     ) -> set[str]:
-        """The surface numbers whose half-space on the side ``sign`` may follow ``written`` (see :func:`_cuts`)."""
+        """The surface numbers whose half-space on the side ``sign`` may follow ``written``.
+
+        It must cut (see :func:`_cuts`) and leave the cell a way to touch a cell before it.
+        """
         key = (row, head, refs, sign)
         if key not in self._live:
             sense = _sense(sign)
-            self._live[key] = {n for n, s in names.items() if _cuts(written, Halfspace(s, sense))}
+            self._live[key] = {
+                n
+                for n, s in names.items()
+                if _cuts(written, Halfspace(s, sense)) and self._may_touch(row, (*written, Halfspace(s, sense)))
+            }
         return self._live[key]
+
+    def _may_touch(self, row: int, halfspaces: tuple[Halfspace, ...]) -> bool:
+        """Whether a cell within these half-spaces could still touch a cell before it over a patch of some area.
+
+        More half-spaces only make the cell smaller, so when its box meets the box of no cell
+        before it over an area (or a volume), no cell it becomes can touch one: the cell is lost.
+        """
+        cell = Cell(halfspaces)
+        if not cell.core_supported:
+            return True
+        if row not in self._boxes:
+            before = self.before[row]
+            if not all(c.core_supported for c in before):
+                return True
+            self._boxes[row] = [axis_box(c) for c in before]
+        box = axis_box(cell)
+        return any(_meet_over_an_area(box, other) for other in self._boxes[row])
 
     def _ending(self, row: int, halfspaces: tuple[Halfspace, ...], live: bool) -> list[int]:
         """The tokens to forbid that would end the reference just written: none, the closers, or all."""
@@ -123,6 +151,12 @@ class ReferenceGuard:
         if fault.kind in ("overlap", "unbounded"):
             return self.tokens.closers
         return self.tokens.enders
+
+
+def _meet_over_an_area(a: Box, b: Box) -> bool:
+    """Whether two boxes share a patch of positive area: overlapping along two axes, touching along the third."""
+    overlaps = [min(a_hi, b_hi) - max(a_lo, b_lo) for (a_lo, a_hi), (b_lo, b_hi) in zip(a, b)]
+    return all(o >= -tolerances.LENGTH for o in overlaps) and sum(o > 0 for o in overlaps) >= 2
 
 
 def _sense(sign: str) -> Sense:
