@@ -18,7 +18,7 @@ S5 = openmc.ZPlane(z0=0.0)
 S6 = openmc.ZPlane(z0=5.0)
 C1 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S5 & -S6)
 """
-NEW = "S7 = openmc.ZPlane(z0=8.0)\nS8 = openmc.ZPlane(z0=9.0)\n"
+NEW = "S7 = openmc.ZPlane(z0=8.0)\nS8 = openmc.ZPlane(z0=9.0)\nS9 = openmc.XPlane(x0=20.0)\n"  # S9 closes x > 10
 
 
 @pytest.fixture(scope="module")
@@ -48,6 +48,15 @@ def test_a_half_space_that_leaves_the_cell_no_way_to_touch_the_part_is_forbidden
     assert "3" in digits  # x > 10 and y < 0 meets the plate along an edge only: no cell there touches it
     digits, _, _ = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S2 & +S")
     assert "3" not in digits  # x > 10 and y > 0 still meets the plate's side x = 10 over an area
+
+
+def test_a_half_space_whose_open_side_no_surface_of_the_step_could_close_is_forbidden(model):
+    context = read_script(PLATE)
+    tokens = CellTokens(model.tokenizer)
+    guard = ReferenceGuard(tokens, context, [""], [context.cells]), tokens
+    # Only a z plane is new: a cell at x > 10, against the plate's side, has no x plane to close it.
+    digits, _, _ = forbidden(guard, "S7 = openmc.ZPlane(z0=8.0)\nC2 = openmc.Cell(region=+S3 & -S4 & +S")
+    assert "2" in digits and "1" not in digits  # x > 10 is open for good; x > 0 is closed by S2
 
 
 def test_a_surface_written_already_or_a_plane_that_cuts_nothing_is_forbidden(guard):

@@ -8,6 +8,7 @@ may still write keeps the model's own probabilities.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -15,7 +16,7 @@ from csgpt.complete.verdict import cell_fault
 from csgpt.csg import tolerances
 from csgpt.csg.aligned import Box, axis_box
 from csgpt.csg.cells import Cell, Halfspace, Sense
-from csgpt.csg.surfaces import AxisPlane, Surface
+from csgpt.csg.surfaces import AxisCylinder, AxisPlane, Surface
 from csgpt.errors import CsgptError, ScriptError
 from csgpt.script import Script, read_completion
 from csgpt.script.lines import OPEN_CELL_LINE, REFERENCE
@@ -108,15 +109,19 @@ class ReferenceGuard:
     ) -> set[str]:
         """The surface numbers whose half-space on the side ``sign`` may follow ``written``.
 
-        It must cut (see :func:`_cuts`) and leave the cell a way to touch a cell before it.
+        It must cut (see :func:`_cuts`), and leave the cell a way to touch a cell before it and
+        a surface to close each side of its box still open.
         """
         key = (row, head, refs, sign)
         if key not in self._live:
             sense = _sense(sign)
+            surfaces = tuple(names.values())
             self._live[key] = {
                 n
                 for n, s in names.items()
-                if _cuts(written, Halfspace(s, sense)) and self._may_touch(row, (*written, Halfspace(s, sense)))
+                if _cuts(written, Halfspace(s, sense))
+                and self._may_touch(row, (*written, Halfspace(s, sense)))
+                and _may_be_closed((*written, Halfspace(s, sense)), surfaces)
             }
         return self._live[key]
 
@@ -151,6 +156,36 @@ class ReferenceGuard:
         if fault.kind in ("overlap", "unbounded"):
             return self.tokens.closers
         return self.tokens.enders
+
+
+def _may_be_closed(halfspaces: tuple[Halfspace, ...], surfaces: Sequence[Surface]) -> bool:
+    """Whether each side of the cell's box still open could be closed by a surface it has not used.
+
+    A cell line defines no surface, so the step's surfaces are all there is: a side that none of
+    them can close leaves the cell unbounded for good. (A cell with a tilted or general surface
+    is not judged: its box does not show what those close.)
+    """
+    cell = Cell(halfspaces)
+    if not all(isinstance(h.surface, (AxisPlane, AxisCylinder)) for h in halfspaces):
+        return True
+    used = {h.surface for h in halfspaces}
+    left = [s for s in surfaces if s not in used]
+    for axis, (lo, hi) in enumerate(axis_box(cell)):
+        if lo == -math.inf and not any(_closes(s, axis, below=hi) for s in left):
+            return False
+        if hi == math.inf and not any(_closes(s, axis, above=lo) for s in left):
+            return False
+    return True
+
+
+def _closes(surface: Surface, axis: int, below: float = math.inf, above: float = -math.inf) -> bool:
+    """Whether ``surface`` could close a box's open side on ``axis``: the lower one of a box
+    reaching up to ``below``, or the upper one of a box from ``above``."""
+    if isinstance(surface, AxisPlane):
+        return surface.axis == axis and above < surface.offset < below
+    if isinstance(surface, AxisCylinder):
+        return surface.axis != axis  # its inside bounds both other axes
+    return True  # a tilted plane or a general cylinder may close any side
 
 
 def _meet_over_an_area(a: Box, b: Box) -> bool:
