@@ -245,3 +245,9 @@ def test_once_a_candidate_ends_those_already_less_likely_stop_and_likelier_ones_
     _stop_outranked([ended, likelier, less_likely], ended.sample.log_prob)
     assert likelier.growing
     assert not less_likely.growing and "less likely than a candidate that had ended" in less_likely.gave_up
+
+
+def test_a_half_space_that_leaves_the_cell_within_a_box_cell_before_it_is_forbidden(guard):
+    # x in 0..10 and y in 0..10 already: z < 5 puts the cell inside the plate, whatever it becomes.
+    digits, _, _ = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S5 & -S")
+    assert "6" in digits and "7" not in digits  # z < 8 may still be cut clear of the plate by +S6

@@ -43,10 +43,9 @@ class ReferenceGuard:
 
     Where a cell line stands at a reference (``+S`` or ``-S`` and the digits so far), it forbids
     the digits that lead only to half-spaces that may not follow (see :func:`_cuts`: written
-    already, emptying the cell's bounding box, or a plane that cuts nothing; and those that
-    leave its box meeting the box of no cell before it over an area, so that it could touch
-    none of them), and ending the
-    reference there when its half-space may not; and, looking one reference ahead, the sign
+    already, emptying the cell's bounding box, or a plane that cuts nothing; and those after
+    which the cell is lost for what its box shows, see :meth:`_may_become_sound`), and ending
+    the reference there when its half-space may not; and, looking one reference ahead, the sign
     tokens after which no half-space may follow. Where the cell could close, it forbids closing
     while the cell is unbounded or overlaps a cell before it, since more half-spaces may still
     bound it or cut the overlap away; and it forbids ending the reference at all when the cell
@@ -67,7 +66,7 @@ class ReferenceGuard:
         self.tokens, self.context, self.prefixes, self.before = tokens, context, prefixes, before
         self._names: dict[tuple[int, str], dict[str, Surface]] = {}
         self._live: dict[tuple[int, str, str, str], set[str]] = {}  # (row, head, refs, sign): see _live_after
-        self._boxes: dict[int, list[Box]] = {}  # by row: the boxes of the cells before its step
+        self._boxes: dict[int, list[tuple[Box, bool]] | None] = {}  # by row: see _before_boxes
 
     def names(self, row: int, head: str) -> dict[str, Surface]:
         """The surfaces in scope after the step's whole lines, by number."""
@@ -109,8 +108,8 @@ class ReferenceGuard:
     ) -> set[str]:
         """The surface numbers whose half-space on the side ``sign`` may follow ``written``.
 
-        It must cut (see :func:`_cuts`), and leave the cell a way to touch a cell before it and
-        a surface to close each side of its box still open.
+        It must cut (see :func:`_cuts`) and leave a cell that may still become sound (see
+        :meth:`_may_become_sound`).
         """
         key = (row, head, refs, sign)
         if key not in self._live:
@@ -120,27 +119,40 @@ class ReferenceGuard:
                 n
                 for n, s in names.items()
                 if _cuts(written, Halfspace(s, sense))
-                and self._may_touch(row, (*written, Halfspace(s, sense)))
-                and _may_be_closed((*written, Halfspace(s, sense)), surfaces)
+                and self._may_become_sound(row, (*written, Halfspace(s, sense)), surfaces)
             }
         return self._live[key]
 
-    def _may_touch(self, row: int, halfspaces: tuple[Halfspace, ...]) -> bool:
-        """Whether a cell within these half-spaces could still touch a cell before it over a patch of some area.
+    def _may_become_sound(self, row: int, halfspaces: tuple[Halfspace, ...], surfaces: Sequence[Surface]) -> bool:
+        """Whether a cell within these half-spaces, cut further by more of ``surfaces``, could be sound.
 
-        More half-spaces only make the cell smaller, so when its box meets the box of no cell
-        before it over an area (or a volume), no cell it becomes can touch one: the cell is lost.
+        Judged by boxes: more half-spaces only make a cell smaller, and a cell lies within its
+        box. So the cell is lost when its box meets the box of no cell before it over an area
+        (it could touch none), when its box lies within a cell before it that is a box (it
+        would overlap that cell whatever it becomes), or when a side of its box is open that
+        no surface it has not used could close (it would stay unbounded).
         """
         cell = Cell(halfspaces)
         if not cell.core_supported:
             return True
+        box = axis_box(cell)
+        before = self._before_boxes(row)
+        if before is not None:
+            if not any(_meet_over_an_area(box, other) for other, _ in before):
+                return False
+            if any(exact and _within(box, other) for other, exact in before):
+                return False
+        return _may_be_closed(halfspaces, box, surfaces)
+
+    def _before_boxes(self, row: int) -> list[tuple[Box, bool]] | None:
+        """The boxes of the cells before the row's step, each with whether the cell is its box
+        (planes only); None when one of them has a surface that boxes do not bound."""
         if row not in self._boxes:
             before = self.before[row]
-            if not all(c.core_supported for c in before):
-                return True
-            self._boxes[row] = [axis_box(c) for c in before]
-        box = axis_box(cell)
-        return any(_meet_over_an_area(box, other) for other in self._boxes[row])
+            exact = [all(isinstance(h.surface, AxisPlane) for h in c.halfspaces) for c in before]
+            ok = all(c.core_supported for c in before)
+            self._boxes[row] = list(zip([axis_box(c) for c in before], exact)) if ok else None
+        return self._boxes[row]
 
     def _ending(self, row: int, halfspaces: tuple[Halfspace, ...], live: bool) -> list[int]:
         """The tokens to forbid that would end the reference just written: none, the closers, or all."""
@@ -158,19 +170,18 @@ class ReferenceGuard:
         return self.tokens.enders
 
 
-def _may_be_closed(halfspaces: tuple[Halfspace, ...], surfaces: Sequence[Surface]) -> bool:
+def _may_be_closed(halfspaces: tuple[Halfspace, ...], box: Box, surfaces: Sequence[Surface]) -> bool:
     """Whether each side of the cell's box still open could be closed by a surface it has not used.
 
     A cell line defines no surface, so the step's surfaces are all there is: a side that none of
     them can close leaves the cell unbounded for good. (A cell with a tilted or general surface
     is not judged: its box does not show what those close.)
     """
-    cell = Cell(halfspaces)
     if not all(isinstance(h.surface, (AxisPlane, AxisCylinder)) for h in halfspaces):
         return True
     used = {h.surface for h in halfspaces}
     left = [s for s in surfaces if s not in used]
-    for axis, (lo, hi) in enumerate(axis_box(cell)):
+    for axis, (lo, hi) in enumerate(box):
         if lo == -math.inf and not any(_closes(s, axis, below=hi) for s in left):
             return False
         if hi == math.inf and not any(_closes(s, axis, above=lo) for s in left):
@@ -186,6 +197,14 @@ def _closes(surface: Surface, axis: int, below: float = math.inf, above: float =
     if isinstance(surface, AxisCylinder):
         return surface.axis != axis  # its inside bounds both other axes
     return True  # a tilted plane or a general cylinder may close any side
+
+
+def _within(a: Box, b: Box) -> bool:
+    """Whether box ``a`` lies within box ``b``."""
+    return all(
+        b_lo - tolerances.LENGTH <= a_lo and a_hi <= b_hi + tolerances.LENGTH
+        for (a_lo, a_hi), (b_lo, b_hi) in zip(a, b)
+    )
 
 
 def _meet_over_an_area(a: Box, b: Box) -> bool:
