@@ -6,7 +6,8 @@ from csgpt.complete.guard import CellTokens, ReferenceGuard
 from csgpt.complete.stepwise import grow_candidates
 from csgpt.complete.verdict import judge
 from csgpt.errors import GeometryError
-from csgpt.script import read_script
+from csgpt.examples import EXAMPLES
+from csgpt.script import read_completion, read_script
 
 PLATE = """# reuse: S6
 import openmc
@@ -251,3 +252,56 @@ def test_a_half_space_that_leaves_the_cell_within_a_box_cell_before_it_is_forbid
     # x in 0..10 and y in 0..10 already: z < 5 puts the cell inside the plate, whatever it becomes.
     digits, _, _ = forbidden(guard, NEW + "C2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S5 & -S")
     assert "6" in digits and "7" not in digits  # z < 8 may still be cut clear of the plate by +S6
+
+
+def _replay(guard, tokens, step: str) -> list[str]:
+    """The references of ``step``'s cell line whose tokens the guard forbids, written as they are."""
+    line = step.splitlines(keepends=True)[-1]
+    head, line = step[: len(step) - len(line)], line.rstrip("\n")
+    opening, region = line.split("region=")
+    refs = region.removesuffix(")").split(" & ")
+    text, refused = head + opening + "region=", []
+    for k, ref in enumerate(refs):
+        sign, number = ref[0], ref[2:]
+        forbid = [set(guard(0, text + sign + "S" + number[:j])) for j in range(len(number) + 1)]
+        follows = tokens.closers if k == len(refs) - 1 else tokens.signs[refs[k + 1][0]]
+        if any(tokens.digits[d] in f for d, f in zip(number, forbid)) or all(t in forbid[-1] for t in follows):
+            refused.append(ref)
+        text += ref + " & "
+    return refused
+
+
+@pytest.mark.parametrize("name", sorted(EXAMPLES))
+def test_the_guard_forbids_no_token_of_a_sound_cell(model, name):
+    """Every cell of the example parts (cylinders and tilted planes among them), written after the
+    cells before it, in every pair of the part: the guard only ever forbids cells that cannot be sound."""
+    from csgpt.complete.verdict import cell_fault
+    from csgpt.script import write_pair
+
+    cells = EXAMPLES[name]().cells
+    tokens = CellTokens(model.tokenizer)
+    replayed = 0
+    for cut in range(1, len(cells)):
+        source, output = write_pair(cells[:cut], cells[cut:])
+        context = read_script(source)
+        prefix = ""
+        for step_cells, step in zip(read_completion(output, context).cells, _steps(output)):
+            before = context.cells + (read_completion(prefix, context).cells if prefix else ())
+            if cell_fault(step_cells, before) is not None:
+                break  # the pair goes on from a cell the checks refuse here: the guard need not allow it
+            guard = ReferenceGuard(tokens, context, [prefix], [before])
+            assert _replay(guard, tokens, step) == [], (name, cut, step)
+            replayed += 1
+            prefix += step
+    assert replayed >= len(cells) - 1
+
+
+def _steps(output: str) -> list[str]:
+    """A completion's steps: the surfaces each cell defines first, then its cell line."""
+    steps, step = [], ""
+    for line in output.splitlines(keepends=True):
+        step += line
+        if line.startswith("C"):
+            steps.append(step)
+            step = ""
+    return steps
