@@ -6,6 +6,7 @@ since these machines are noisy and a pair's own difficulty cancels in its ratio)
 got the very same answer, and each metric's mean in both runs.
 
     python bench/compare_evaluations.py BEFORE_DIR AFTER_DIR [--model TAG]
+    python bench/compare_evaluations.py RUN_DIR   # one run, also one stopped before its end (no report)
 """
 
 from __future__ import annotations
@@ -41,10 +42,11 @@ def mean(values: list[Any]) -> float | None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("before", type=Path)
-    parser.add_argument("after", type=Path)
+    parser.add_argument("after", type=Path, nargs="?", help="the second run (default: the first, for its own numbers)")
     parser.add_argument("--model", default=None, help="the model tag in both runs (default: their only one)")
     args = parser.parse_args()
-    before, after = records(args.before, args.model), records(args.after, args.model)
+    before = records(args.before, args.model)
+    after = records(args.after, args.model) if args.after else before
     common = sorted(set(before) & set(after))
     if not common:
         raise SystemExit("the two runs share no pair")
@@ -60,7 +62,7 @@ def main() -> None:
     print(f"  after / before per pair: median {statistics.median(ratios):.2f} (of {len(ratios)})")
     same = sum(before[i].get("generated") == after[i].get("generated") for i in common)
     print(f"  the same answer: {same} of {len(common)}")
-    for metric in METRICS + ("text_following",):
+    for metric in METRICS + ("text_following", "text_following_most_likely"):
         if metric == "text_following":
             values = [[(r[i].get(metric) or {}).get("score") for i in common] for r in (before, after)]
         else:
