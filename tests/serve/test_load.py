@@ -124,7 +124,9 @@ def test_twenty_concurrent_completions_are_all_answered(serve, known_completion)
     print(report(limits, seconds, latencies))
     assert len({j["id"] for j in jobs}) == CLIENTS
     assert [j["status"] for j in jobs] == ["done"] * CLIENTS
-    assert all(j["result"]["passed"] for j in jobs)
+    assert all(j["result"]["passed"] for j in jobs), [
+        j["result"]["candidates"] for j in jobs if not j["result"]["passed"]
+    ]
     assert len(known_completion) == CLIENTS + 1  # and the one measured alone
     assert max(latencies) < limits.health, report(limits, seconds, latencies)
 

@@ -310,15 +310,16 @@ def _search(search: _Search) -> Completion:
     prompt, decoding, say = search.prompt, search.decoding, search.say
     start = time.perf_counter()
     deadline = Deadline(decoding.time_limit)
+    scores = None if prompt.text is None else _TextScores(prompt.script, prompt.text)
     with decoding_threads(decoding.threads):
-        samples = _sample(search, deadline)
+        samples = _sample(search, deadline, scores)
     timed_out = deadline.expired
     say(Progress("checking the candidates", seconds_left=deadline.left, time_limit=deadline.seconds))
     checking = time.perf_counter()
     candidates = _check_candidates(samples, prompt.script, prompt.reuse, deadline)
     timings = {"sampling": checking - start, "checks": time.perf_counter() - checking}
-    if prompt.text is not None:
-        candidates = [_with_following(c, prompt.script, prompt.text) for c in candidates]
+    if scores is not None:
+        candidates = [_with_following(c, scores) for c in candidates]
     best = best_of(candidates)
     return Completion(
         prompt.script,
@@ -340,24 +341,37 @@ def best_of(candidates: Sequence[Candidate]) -> Candidate | None:
     return max(passed, key=lambda c: (c.follows or 0.0, c.log_prob)) if passed else None
 
 
-def _unbeaten(prompt: _Prompt) -> Callable[[tuple[Cell, ...]], bool] | None:
+class _TextScores:
+    """The share of a text that cells completing the input have, each set of cells scored once
+    (the search asks of the candidates that end, the choice of those that pass: the same ones)."""
+
+    def __init__(self, context: Script, text: str) -> None:
+        self.context, self.text = context, text
+        self.readable = bool(read_text(text).features)
+        self._scores: dict[tuple[Cell, ...], float | None] = {}
+
+    def __call__(self, cells: tuple[Cell, ...]) -> float | None:
+        if cells not in self._scores:
+            self._scores[cells] = text_following_cells(self.context.cells, cells, self.text)["score"]
+        return self._scores[cells]
+
+
+def _unbeaten(scores: _TextScores | None) -> Callable[[tuple[Cell, ...]], bool] | None:
     """Which ended candidates only a likelier one could beat (see :func:`best_of`).
 
     Every one without a text, or with a text the describer reads nothing in (None); else one that
     has all the text says.
     """
-    text = prompt.text
-    if text is None or not read_text(text).features:
+    if scores is None or not scores.readable:
         return None
-    return lambda cells: text_following_cells(prompt.script.cells, cells, text)["score"] == 1.0
+    return lambda cells: scores(cells) == 1.0
 
 
-def _with_following(candidate: Candidate, context: Script, text: str) -> Candidate:
-    """The candidate with how much of ``text`` it has, when it passed."""
+def _with_following(candidate: Candidate, scores: _TextScores) -> Candidate:
+    """The candidate with how much of the text it has, when it passed."""
     if not candidate.passed or candidate.script is None:
         return candidate
-    score = text_following_cells(context.cells, candidate.script.cells, text)["score"]
-    return replace(candidate, follows=score)
+    return replace(candidate, follows=scores(tuple(candidate.script.cells)))
 
 
 # Each candidate, why it stopped unfinished (None: it is whole), its cells drawn again, how many of
@@ -365,7 +379,7 @@ def _with_following(candidate: Candidate, context: Script, text: str) -> Candida
 _Sampled = tuple[Sample, str | None, int, int, bool]
 
 
-def _sample(search: _Search, deadline: Deadline) -> list[_Sampled]:
+def _sample(search: _Search, deadline: Deadline, scores: _TextScores | None) -> list[_Sampled]:
     """Sample the candidates: grown cell by cell (``decoding.stepwise``) or whole, until done or time is up."""
     from csgpt.train.prompts import encode_prompt
 
@@ -394,7 +408,7 @@ def _sample(search: _Search, deadline: Deadline) -> list[_Sampled]:
             prompt.reuse,
             redraws=decoding.redraws,
             progress=say,
-            unbeaten=_unbeaten(prompt),
+            unbeaten=_unbeaten(scores),
             **common,
         )
         return [(g.sample, None if g.whole else g.gave_up, g.redraws, g.unjudged, g.cut_short) for g in grown]

@@ -115,16 +115,24 @@ class ReferenceGuard:
         if key not in self._live:
             sense = _sense(sign)
             surfaces = tuple(names.values())
-            self._live[key] = {
-                n
-                for n, s in names.items()
-                if _cuts(written, Halfspace(s, sense))
-                and self._may_become_sound(row, (*written, Halfspace(s, sense)), surfaces)
-            }
+            box_before = _box(written)
+            live = set()
+            for n, s in names.items():
+                new = Halfspace(s, sense)
+                if new in written or -new in written:
+                    continue
+                after = (*written, new)
+                box = _box(after)
+                if _cuts(new, box, box_before) and self._may_become_sound(row, after, box, surfaces):
+                    live.add(n)
+            self._live[key] = live
         return self._live[key]
 
-    def _may_become_sound(self, row: int, halfspaces: tuple[Halfspace, ...], surfaces: Sequence[Surface]) -> bool:
-        """Whether a cell within these half-spaces, cut further by more of ``surfaces``, could be sound.
+    def _may_become_sound(
+        self, row: int, halfspaces: tuple[Halfspace, ...], box: Box | None, surfaces: Sequence[Surface]
+    ) -> bool:
+        """Whether a cell within these half-spaces (``box`` its box, see :func:`_box`), cut further
+        by more of ``surfaces``, could be sound.
 
         Judged by boxes: more half-spaces only make a cell smaller, and a cell lies within its
         box. So the cell is lost when its box meets the box of no cell before it over an area
@@ -132,10 +140,8 @@ class ReferenceGuard:
         would overlap that cell whatever it becomes), or when a side of its box is open that
         no surface it has not used could close (it would stay unbounded).
         """
-        cell = Cell(halfspaces)
-        if not cell.core_supported:
+        if box is None:
             return True
-        box = axis_box(cell)
         before = self._before_boxes(row)
         if before is not None:
             if not any(_meet_over_an_area(box, other) for other, _ in before):
@@ -217,20 +223,24 @@ def _sense(sign: str) -> Sense:
     return 1 if sign == "+" else -1
 
 
-def _cuts(written: tuple[Halfspace, ...], new: Halfspace) -> bool:
-    """Whether ``new`` may follow ``written`` in a cell: it is new, and it leaves something and cuts something.
+def _box(halfspaces: tuple[Halfspace, ...]) -> Box | None:
+    """The box of the cell of these half-spaces' planes and inside cylinders; None for no
+    half-space, or for a cell the core does not read (its box would say nothing)."""
+    if not halfspaces:
+        return None
+    cell = Cell(halfspaces)
+    return axis_box(cell) if cell.core_supported else None
 
-    A surface already written (on either side), a half-space that leaves the bounding box of
-    the planes and inside cylinders empty, and a plane that does not cut that box are refused.
+
+def _cuts(new: Halfspace, box: Box | None, box_before: Box | None) -> bool:
+    """Whether ``new``, a surface not yet written in the cell, leaves something and cuts something.
+
+    ``box`` is the cell's box with ``new``, ``box_before`` without it (see :func:`_box`). A
+    half-space that leaves the box empty, and a plane that does not cut it, are refused; one
+    that starts the cell, or one whose box says nothing, is not.
     """
-    if new in written or -new in written:
-        return False
-    if not written:
+    if box is None or box_before is None:
         return True
-    before, after = Cell(written), Cell((*written, new))
-    if not after.core_supported:
-        return True
-    box = axis_box(after)
     if any(hi - lo <= 0 for lo, hi in box):
         return False
-    return not isinstance(new.surface, AxisPlane) or box != axis_box(before)
+    return not isinstance(new.surface, AxisPlane) or box != box_before

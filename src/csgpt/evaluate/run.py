@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from csgpt.annotate.annotate import describe_row
-from csgpt.annotate.following import text_following
+from csgpt.annotate.following import text_following_cells
 from csgpt.annotate.phrasings import phrase, row_seed
 from csgpt.complete import complete, load_model
 from csgpt.complete.settings import DecodingConfig
@@ -228,7 +228,9 @@ def _measure(
     # What the choice by the text adds: the score of the answer chosen by log-probability alone.
     likeliest = max((c for c in result.candidates if c.passed), key=lambda c: c.log_prob, default=None)
     metrics["text_following_most_likely"] = (
-        text_following(row["input"], likeliest.text, text)["score"] if text and likeliest is not None else None
+        text_following_cells(result.input.cells, likeliest.script.cells, text)["score"]
+        if text and likeliest is not None and likeliest.script is not None
+        else None
     )
     return {
         "model": tag,
