@@ -25,8 +25,12 @@ make real-parts
     --weight abc=2 --workers 2
 "$BIN/csgpt" annotate "$WORK/data-text" --annotator describe --phrasings train --workers 2
 
-# Side by side, one torch thread each: tiny models gain little from a second thread.
-"$BIN/csgpt" train "$WORK/data" -o "$WORK/model-notext" --preset tiny --no-text --max-steps 11000 --threads 1 &
+# Side by side, one torch thread each: tiny models gain little from a second thread. The no-text
+# model is trained longer, in two runs: 5,000 steps more from the first, the learning rate warmed
+# again to half its first peak (about 50 minutes more at one thread).
+("$BIN/csgpt" train "$WORK/data" -o "$WORK/model-notext-first" --preset tiny --no-text --max-steps 11000 --threads 1 &&
+    "$BIN/csgpt" train "$WORK/data" -o "$WORK/model-notext" --preset tiny --no-text \
+        --base-model "$WORK/model-notext-first" --max-steps 5000 --lr 0.001 --warmup-steps 100 --threads 1) &
 "$BIN/csgpt" train "$WORK/data-text" -o "$WORK/model-text" --preset tiny --text --pretokenizer words \
     --max-steps 8000 --threads 1 &
 wait

@@ -47,3 +47,14 @@ def test_several_evaluations_are_taken_together_with_a_column_per_source(data_di
     assert card["evaluation"]["table1"]["pairs"] == 3 and len(card["evaluation"]["runs"]) == 2
     assert card["evaluation"]["by_source"]
     assert "By source" in (shipped / "README.md").read_text()
+
+
+def test_a_card_says_whether_the_model_was_trained_from_scratch_or_further_from_another():
+    from csgpt.evaluate.ship import _about
+
+    def about(base):
+        return "\n".join(_about({"config": {"base_model": base}, "prompt": {"with_text": False}}))
+
+    assert "trained from scratch" in about(None)
+    further = about("models/first")
+    assert "trained further with `csgpt train` from `models/first`" in further and "from scratch" not in further

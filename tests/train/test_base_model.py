@@ -96,3 +96,22 @@ def test_a_longer_context_than_the_base_models_is_written_in_its_config(base_mod
     assert AutoConfig.from_pretrained(out).max_position_embeddings == 4096  # what the next user reads
     assert AutoTokenizer.from_pretrained(out).model_max_length == 4096
     assert read_model_card(out)["prompt"]["context_length"] == 4096
+
+
+def test_a_model_trained_further_from_a_csgpt_model_records_its_architecture(base_model, data_dir, tmp_path):
+    """Its flags leave architecture and tokenizer to the base; its card still says what they are."""
+    first = tmp_path / "first"
+    train(
+        data_dir,
+        first,
+        preset("tiny", batch_size=4, max_steps=1, hidden_size=32, num_heads=2, num_kv_heads=2, progress=False),
+    )
+    further = tmp_path / "further"
+    train(data_dir, further, preset("tiny", base_model=str(first), batch_size=4, max_steps=1, progress=False))
+    before, after = read_model_card(first)["config"], read_model_card(further)["config"]
+    assert after["base_model"] == str(first)
+    assert after["pretokenizer"] == before["pretokenizer"] == "lines" and after["hidden_size"] == 32
+    # a base that is no csgpt model (no card) leaves them unknown
+    other = tmp_path / "other"
+    train(data_dir, other, base_config(base_model, max_steps=1))
+    assert read_model_card(other)["config"]["hidden_size"] is None

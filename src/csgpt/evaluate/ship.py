@@ -82,10 +82,12 @@ def _about(card: dict[str, Any]) -> list[str]:
             "on edit rows (`csgpt dataset --edits`, `--removals`, `--holes`); `csgpt edit` uses it when no `--model`",
             "is given.",
         ]
+    base = card["config"].get("base_model")
+    how = f"trained further with `csgpt train` from `{base}` (the model that folder held then)" if base else None
     return [
         f"# csgpt default model: {'text' if card['prompt']['with_text'] else 'no text'}",
         "",
-        "A Llama-style causal LM trained from scratch with `csgpt train` on the project's own corpus;",
+        f"A Llama-style causal LM {how or 'trained from scratch with `csgpt train`'} on the project's own corpus;",
         "`csgpt complete` uses it when no `--model` is given"
         + (" and a `--text` is." if card["prompt"]["with_text"] else " and no `--text` is."),
     ]

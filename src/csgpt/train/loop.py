@@ -31,7 +31,7 @@ from csgpt.train.checkpoint import latest_checkpoint, load_checkpoint, save_chec
 from csgpt.train.data import collate, data_identity, epoch_batches, read_split
 from csgpt.train.model import build_model, build_tokenizer, count_parameters
 from csgpt.train.model_card import MODEL_CARD, write_model_card
-from csgpt.train.presets import RESUMABLE_FIELDS, TrainConfig
+from csgpt.train.presets import ARCHITECTURE_FIELDS, RESUMABLE_FIELDS, TrainConfig
 from csgpt.train.progress import LOG, Progress, truncate_log, write_curve
 from csgpt.train.prompts import IGNORE_INDEX, PROMPT_FORMAT, Example, encode_examples, format_fingerprint
 
@@ -475,4 +475,21 @@ def _save_model(
         "context_length": config.context_length,
     }
     training = {**training, "parameters": count_parameters(model), "trainable_parameters": trainable}
-    write_model_card(out, {"prompt": prompt, "config": config.to_dict(), "data": data, "training": training})
+    write_model_card(out, {"prompt": prompt, "config": _card_config(config), "data": data, "training": training})
+
+
+def _card_config(config: TrainConfig) -> dict[str, Any]:
+    """The settings as the model card records them.
+
+    A run from a ``--base-model`` leaves the architecture and the tokenizer's pieces to the base,
+    so they read None in its settings; when the base is a csgpt model, its card says what they
+    are, and the new card says the same (the model and its tokenizer are the base's).
+    """
+    values = config.to_dict()
+    card = Path(config.base_model) / MODEL_CARD if config.base_model else None
+    if card is not None and card.is_file():
+        base = json.loads(card.read_text()).get("config", {})
+        for name in ARCHITECTURE_FIELDS:
+            if values.get(name) is None:
+                values[name] = base.get(name)
+    return values
