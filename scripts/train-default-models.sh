@@ -2,8 +2,9 @@
 # How the default models under src/csgpt/models/ are made, from this repository and the real parts
 # (`make real-parts`: MFCAD and ABC from ../shared/data, KiCad's models from Debian; 44 minutes the
 # first time, kept in build/real-parts/ after). On 2 idle CPU cores, after real-parts: synth and
-# convert (12 minutes), the two datasets (5 minutes), annotate (about 25 minutes), the two trainings
-# side by side, one thread each (about 75 minutes), the evaluations (about 40 minutes).
+# convert (12 minutes), the two datasets (5 minutes), annotate (about 25 minutes), the trainings
+# side by side, one thread each (about 130 minutes: the no-text model's two runs, with the text
+# model's training and evaluations beside them), the no-text model's evaluations (about 25 minutes).
 #
 #   bash scripts/train-default-models.sh [WORK_DIR]
 set -euo pipefail
@@ -27,21 +28,26 @@ make real-parts
 
 # Side by side, one torch thread each: tiny models gain little from a second thread. The no-text
 # model is trained longer, in two runs: 5,000 steps more from the first, the learning rate warmed
-# again to half its first peak (about 50 minutes more at one thread).
+# again to half its first peak (about 55 minutes more at one thread). The text model's evaluations
+# (200 pairs of each test split: the real parts' and the synthetic ones') run meanwhile.
 ("$BIN/csgpt" train "$WORK/data" -o "$WORK/model-notext-first" --preset tiny --no-text --max-steps 11000 --threads 1 &&
     "$BIN/csgpt" train "$WORK/data" -o "$WORK/model-notext" --preset tiny --no-text \
         --base-model "$WORK/model-notext-first" --max-steps 5000 --lr 0.001 --warmup-steps 100 --threads 1) &
+NOTEXT=$!
 "$BIN/csgpt" train "$WORK/data-text" -o "$WORK/model-text" --preset tiny --text --pretokenizer words \
-    --max-steps 8000 --threads 1 &
-wait
-
-# 200 pairs of each test split: the real parts' and the synthetic ones'.
+    --max-steps 8000 --threads 1
 for kind in real synthetic; do
-    "$BIN/csgpt" evaluate --model "$WORK/model-notext" --data "$WORK/data" --source $kind --limit 200 \
-        -o "$WORK/eval-$kind"
     "$BIN/csgpt" evaluate --model "$WORK/model-text" --data "$WORK/data-text" --source $kind --limit 200 \
         -o "$WORK/eval-text-$kind"
 done
+wait $NOTEXT
+EVALS=()
+for kind in real synthetic; do
+    "$BIN/csgpt" evaluate --model "$WORK/model-notext" --data "$WORK/data" --source $kind --limit 200 \
+        -o "$WORK/eval-$kind" &
+    EVALS+=($!)
+done
+for pid in "${EVALS[@]}"; do wait "$pid"; done  # each one's failure stops the script
 
 "$BIN/python" -m csgpt.evaluate.ship "$WORK/model-notext" "$MODELS/no-text" \
     --evaluation "$WORK/eval-real" --evaluation "$WORK/eval-synthetic" --tag model

@@ -2,7 +2,9 @@
 # How the shipped edit model (src/csgpt/models/edit) is made: edit triples of the generator's
 # families, removals of real parts' features, real parts' holes and pins made wider, narrower or
 # moved, then the shipped no-text completion model fine-tuned on all three (it already writes cells;
-# the edit rows teach it the remove and change lines and the instruction).
+# the edit rows teach it the remove and change lines and the instruction). The edit model shipped
+# now was made from the no-text model of 2026-12-15, before that one was trained longer: run
+# today, this script starts from the longer-trained one and makes another edit model.
 # Needs `make real-parts` (kept in build/real-parts/). On 2 CPU cores: triples and their conversion
 # (about 15 minutes), the rows (5 minutes), the training at one thread (about 70 minutes), the
 # evaluation (about 10 minutes).

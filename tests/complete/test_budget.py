@@ -42,8 +42,10 @@ def test_a_tiny_budget_returns_within_it_and_says_why_nothing_passed(shipped, li
     result = complete(BOX, model=shipped, time_limit=limit, progress=lines.append)
     took = time.perf_counter() - start
     assert took < limit + 1.0, f"{took:.2f} s for a time limit of {limit} s"
-    assert result.timed_out and result.settings["time_limit"] == limit
+    assert result.settings["time_limit"] == limit
+    assert result.timed_out or limit >= 1.0  # 0.3 s is too short for the box; 2 s may be enough
     if result.best is None:
+        assert result.timed_out
         assert f"the time limit ({limit:g} s) was reached before any candidate passed" in result.why_none()
     else:  # what it returns has passed every check, time limit or not
         assert result.best.passed and all(result.checks.values())

@@ -147,3 +147,26 @@ def test_the_best_candidate_has_most_of_the_text_then_the_highest_log_probabilit
     without_text = [Candidate("a", -2.0, 3, passed), Candidate("b", -1.0, 3, passed)]
     assert best_of(without_text) is without_text[1]
     assert best_of([unread]) is None
+
+
+def test_the_completion_written_leaves_out_the_surfaces_the_model_never_used():
+    """The model may define a surface it then does not use, or one the input already has."""
+    from csgpt.complete import Candidate, Completion
+    from csgpt.complete.verdict import CHECKS, Verdict
+    from csgpt.examples import EXAMPLES
+    from csgpt.script import read_completion, read_script, write_script
+
+    context = read_script(write_script(EXAMPLES["boss_plate"]().cells[:1]))  # a 40 x 20 x 10 plate
+    top = max(int(n[1:]) for n in context.names)
+    text = (
+        f"S{top + 1} = openmc.XPlane(x0=123.0)\n"  # never used
+        f"S{top + 2} = openmc.ZPlane(z0=30.0)\n"
+        f"C2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S6 & -S{top + 2})\n"
+    )
+    cells = read_completion(text, context).cells
+    best = Candidate(text, -1.0, 30, Verdict(read_completion(text, context), dict.fromkeys(CHECKS, True)))
+    result = Completion(context, write_script(context.cells), (), None, (best,), best, 1.0)
+    written = result.completion_script()
+    assert "123" not in written and f"S{top + 1} = openmc.ZPlane(z0=30" in written
+    assert read_completion(written, context).cells == cells
+    assert result.full_script().endswith(written)

@@ -43,7 +43,7 @@ from csgpt.complete.verdict import CHECKS, Verdict, judge
 from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import Surface
 from csgpt.errors import CsgptError
-from csgpt.script import Script
+from csgpt.script import Script, write_pair
 
 __all__ = ["STEP_SUFFIXES", "Candidate", "Completion", "DecodingConfig", "best_of", "complete", "read_input"]
 
@@ -173,8 +173,16 @@ class Completion:
         return self.best
 
     def completion_script(self) -> str:
-        """The best completion's text, ending with a newline."""
-        return self._best().text.rstrip("\n") + "\n"
+        """The best completion written again after the input by the script writer, ending with a newline.
+
+        Its cells are the model's, half-space for half-space; a surface the model defined and
+        never used is left out, one equal to an input surface is that surface, and the new ones
+        are numbered in order of use. (The model's own text is the best candidate's ``text``.)
+        """
+        best = self._best()
+        if best.script is None:  # a passed candidate always reads; kept as written otherwise
+            return best.text.rstrip("\n") + "\n"
+        return write_pair(self.input.cells, best.script.cells)[1]
 
     def full_script(self) -> str:
         """The input followed by the best completion: one script that OpenMC runs."""
