@@ -161,12 +161,14 @@ def test_the_completion_written_leaves_out_the_surfaces_the_model_never_used():
     text = (
         f"S{top + 1} = openmc.XPlane(x0=123.0)\n"  # never used
         f"S{top + 2} = openmc.ZPlane(z0=30.0)\n"
-        f"C2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S6 & -S{top + 2})\n"
+        f"S{top + 3} = openmc.XPlane(x0=0.0)\n"  # the input's S1 again
+        f"C2 = openmc.Cell(region=+S{top + 3} & -S2 & +S3 & -S4 & +S6 & -S{top + 2})\n"
     )
-    cells = read_completion(text, context).cells
-    best = Candidate(text, -1.0, 30, Verdict(read_completion(text, context), dict.fromkeys(CHECKS, True)))
+    read = read_completion(text, context)
+    best = Candidate(text, -1.0, 30, Verdict(read, dict.fromkeys(CHECKS, True)))
     result = Completion(context, write_script(context.cells), (), None, (best,), best, 1.0)
     written = result.completion_script()
     assert "123" not in written and f"S{top + 1} = openmc.ZPlane(z0=30" in written
-    assert read_completion(written, context).cells == cells
+    assert "XPlane" not in written and "region=+S1 & -S2" in written
+    assert read_completion(written, context).cells == read.cells
     assert result.full_script().endswith(written)

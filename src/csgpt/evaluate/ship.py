@@ -83,11 +83,13 @@ def _about(card: dict[str, Any]) -> list[str]:
             "is given.",
         ]
     base = card["config"].get("base_model")
-    how = f"trained further with `csgpt train` from `{base}` (the model that folder held then)" if base else None
+    how = "trained from scratch with `csgpt train`"
+    if base:
+        how = f"trained further with `csgpt train` from `{base}` (the model that folder held then)"
     return [
         f"# csgpt default model: {'text' if card['prompt']['with_text'] else 'no text'}",
         "",
-        f"A Llama-style causal LM {how or 'trained from scratch with `csgpt train`'} on the project's own corpus;",
+        f"A Llama-style causal LM {how} on the project's own corpus;",
         "`csgpt complete` uses it when no `--model` is given"
         + (" and a `--text` is." if card["prompt"]["with_text"] else " and no `--text` is."),
     ]

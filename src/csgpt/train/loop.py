@@ -30,7 +30,7 @@ from csgpt.errors import CsgptError
 from csgpt.train.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
 from csgpt.train.data import collate, data_identity, epoch_batches, read_split
 from csgpt.train.model import build_model, build_tokenizer, count_parameters
-from csgpt.train.model_card import MODEL_CARD, write_model_card
+from csgpt.train.model_card import MODEL_CARD, read_model_card, write_model_card
 from csgpt.train.presets import ARCHITECTURE_FIELDS, RESUMABLE_FIELDS, TrainConfig
 from csgpt.train.progress import LOG, Progress, truncate_log, write_curve
 from csgpt.train.prompts import IGNORE_INDEX, PROMPT_FORMAT, Example, encode_examples, format_fingerprint
@@ -486,9 +486,8 @@ def _card_config(config: TrainConfig) -> dict[str, Any]:
     are, and the new card says the same (the model and its tokenizer are the base's).
     """
     values = config.to_dict()
-    card = Path(config.base_model) / MODEL_CARD if config.base_model else None
-    if card is not None and card.is_file():
-        base = json.loads(card.read_text()).get("config", {})
+    if config.base_model and (Path(config.base_model) / MODEL_CARD).is_file():
+        base = read_model_card(config.base_model)["config"]
         for name in ARCHITECTURE_FIELDS:
             if values.get(name) is None:
                 values[name] = base.get(name)
