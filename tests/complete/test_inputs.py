@@ -195,3 +195,23 @@ def test_cells_around_the_reuse_surfaces_keep_what_a_completion_builds_on():
     assert len(cells_around(script, [side], 7).cells) == 7
     with pytest.raises(CsgptError, match="no cell of the input is bounded by the reuse surfaces"):
         cells_around(script, [XPlane(99.0)], 1)
+
+
+def test_an_input_without_reuse_is_refused_naming_its_outer_faces(no_model):
+    # A 10 mm box with a stack on top (S7, z = 20), one of its planes inside (S6), and a hole: the
+    # planes on its box are named top first, the inner one and the hole's cylinder are not.
+    hole = "S8 = openmc.ZCylinder(x0=5.0, y0=5.0, r=2.0)\n"
+    text = VALID.removeprefix("# reuse: S6\n").replace(
+        "S7 = openmc.ZPlane(z0=20.0)\n", f"S7 = openmc.ZPlane(z0=20.0)\n{hole}"
+    )
+    text = text.replace(f"region={BOX})", f"region={BOX} & +S8)")
+    with pytest.raises(CsgptError) as info:
+        complete(text, model=no_model)
+    message = str(info.value)
+    assert "--reuse S7 to build on its top face" in message
+    faces = message.split("its outer faces are ")[1].split(" (all its surfaces")[0]
+    assert faces == (
+        "S7 top (z = 20), S5 bottom (z = 0), S1 -x side (x = 0), S2 +x side (x = 10), S3 -y side (y = 0), "
+        "S4 +y side (y = 10)"
+    )
+    assert "S1..S8" in message

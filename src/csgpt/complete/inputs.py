@@ -17,8 +17,9 @@ from types import MappingProxyType
 from csgpt.cad.checks import check_cells
 from csgpt.convert.isolated import convert_isolated
 from csgpt.csg import tolerances
+from csgpt.csg.aligned import bounding_box
 from csgpt.csg.cells import Cell
-from csgpt.csg.surfaces import Surface
+from csgpt.csg.surfaces import AxisPlane, Surface
 from csgpt.dataset.canonical import at_origin
 from csgpt.errors import CsgptError, ScriptError, abridged
 from csgpt.script import Script, canonical_script, read_script, read_script_file
@@ -31,6 +32,7 @@ __all__ = [
     "cells_around",
     "check_input",
     "first_cells",
+    "outer_faces",
     "prompted_input",
     "read_input",
     "reuse_surfaces",
@@ -152,10 +154,7 @@ def reuse_surfaces(script: Script, names: Sequence[str] | None) -> tuple[Surface
     """
     if names is None:
         if not script.reuse:
-            raise CsgptError(
-                "the input has no reuse line: name the surfaces to build on with --reuse S2,S6 "
-                f"(its surfaces are {_span(script)})"
-            )
+            raise CsgptError(_no_reuse(script))
         return script.reuse
     if not names:
         raise CsgptError("give at least one reuse surface: a completion builds on the surfaces it reuses")
@@ -165,6 +164,41 @@ def reuse_surfaces(script: Script, names: Sequence[str] | None) -> tuple[Surface
         more = f" and {len(missing) - SHOWN_PROBLEMS} more" if len(missing) > SHOWN_PROBLEMS else ""
         raise CsgptError(f"reuse surfaces {listed}{more} are not defined by the input (it defines {_span(script)})")
     return named_surfaces(script, names)
+
+
+_SIDES = ((2, 1, "top"), (2, 0, "bottom"), (0, 0, "-x side"), (0, 1, "+x side"), (1, 0, "-y side"), (1, 1, "+y side"))
+"""The faces of a part's box as :func:`outer_faces` names them: (axis, 0 for its low end or 1 for its high end, name)."""
+
+
+def outer_faces(script: Script) -> list[tuple[str, str]]:
+    """The input's planes that lie on its bounding box, top first: (name, ``top (z = 5)``).
+
+    These are faces on the outside of the part, the ones a designer builds on; a STEP file's
+    surfaces have only numbers, so a refusal for want of reuse surfaces names these.
+    """
+    box = bounding_box(script.cells)
+    named = [(n, s) for n, s in script.names.items() if isinstance(s, AxisPlane)]
+    faces = []
+    for axis, end, side in _SIDES:
+        at = box[end][axis]
+        for name, plane in named:
+            if plane.axis == axis and abs(plane.offset - at) <= tolerances.LENGTH:
+                faces.append((name, f"{side} ({'xyz'[axis]} = {plane.offset:g})"))
+    return faces
+
+
+def _no_reuse(script: Script) -> str:
+    """The refusal of an input without a reuse line, naming its outer faces to choose from."""
+    faces = outer_faces(script)
+    if not faces:
+        return f"the input has no reuse line: name the surfaces to build on with --reuse S2,S6 (its surfaces are {_span(script)})"
+    name, where = faces[0]
+    listed = ", ".join(f"{n} {w}" for n, w in faces)
+    return (
+        f"the input has no reuse line: name the surfaces to build on with --reuse, for example --reuse {name} "
+        f"to build on its {where.split(' (')[0]} face; its outer faces are {listed} (all its surfaces: "
+        f"{_span(script)}; `csgpt serve` picks them with the mouse)"
+    )
 
 
 def _span(script: Script) -> str:
