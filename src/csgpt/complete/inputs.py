@@ -167,37 +167,36 @@ def reuse_surfaces(script: Script, names: Sequence[str] | None) -> tuple[Surface
 
 
 _SIDES = ((2, 1, "top"), (2, 0, "bottom"), (0, 0, "-x side"), (0, 1, "+x side"), (1, 0, "-y side"), (1, 1, "+y side"))
-"""The faces of a part's box as :func:`outer_faces` names them: (axis, 0 for its low end or 1 for its high end, name)."""
+"""The faces of a part's box, top first: (axis, 0 for its low end or 1 for its high end, name)."""
 
 
-def outer_faces(script: Script) -> list[tuple[str, str]]:
-    """The input's planes that lie on its bounding box, top first: (name, ``top (z = 5)``).
+def outer_faces(script: Script) -> list[tuple[str, str, str]]:
+    """The input's planes that lie on its bounding box, top first: (name, side, ``z = 5``).
 
     These are faces on the outside of the part, the ones a designer builds on; a STEP file's
     surfaces have only numbers, so a refusal for want of reuse surfaces names these.
     """
     box = bounding_box(script.cells)
-    named = [(n, s) for n, s in script.names.items() if isinstance(s, AxisPlane)]
-    faces = []
-    for axis, end, side in _SIDES:
-        at = box[end][axis]
-        for name, plane in named:
-            if plane.axis == axis and abs(plane.offset - at) <= tolerances.LENGTH:
-                faces.append((name, f"{side} ({'xyz'[axis]} = {plane.offset:g})"))
-    return faces
+    planes = [(n, s) for n, s in script.names.items() if isinstance(s, AxisPlane)]
+    return [
+        (name, side, f"{'xyz'[axis]} = {plane.offset:g}")
+        for axis, end, side in _SIDES
+        for name, plane in planes
+        if plane.axis == axis and abs(plane.offset - box[end][axis]) <= tolerances.LENGTH
+    ]
 
 
 def _no_reuse(script: Script) -> str:
     """The refusal of an input without a reuse line, naming its outer faces to choose from."""
+    refused = "the input has no reuse line: name the surfaces to build on with --reuse"
     faces = outer_faces(script)
     if not faces:
-        return f"the input has no reuse line: name the surfaces to build on with --reuse S2,S6 (its surfaces are {_span(script)})"
-    name, where = faces[0]
-    listed = ", ".join(f"{n} {w}" for n, w in faces)
+        return f"{refused} S2,S6 (its surfaces are {_span(script)})"
+    name, side, _ = faces[0]
+    listed = ", ".join(f"{n} {s} ({where})" for n, s, where in faces)
     return (
-        f"the input has no reuse line: name the surfaces to build on with --reuse, for example --reuse {name} "
-        f"to build on its {where.split(' (')[0]} face; its outer faces are {listed} (all its surfaces: "
-        f"{_span(script)}; `csgpt serve` picks them with the mouse)"
+        f"{refused}, for example --reuse {name} to build on its {side} face; its outer faces are {listed} "
+        f"(all its surfaces: {_span(script)}; `csgpt serve` picks them with the mouse)"
     )
 
 
