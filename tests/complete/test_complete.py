@@ -91,18 +91,101 @@ def test_bad_inputs_are_refused(model, source, tmp_path):
         complete(source, model=tmp_path / "no-model")
 
 
-def test_an_input_that_leaves_no_room_for_a_cell_is_refused_with_its_size():
+def _row_of_blocks():
+    """A row of 45 touching blocks of odd sizes: a valid part whose script (1,556 tokens) fills a 1,024-token
+    context."""
     from csgpt.csg.shapes import box
 
-    model = load_model(None)  # the shipped model, which reads 1,024 tokens
-    # A row of 45 touching blocks of odd sizes: a valid part whose script (1,556 tokens) fills its context.
     edges = [0.0]
     for i in range(45):
         edges.append(round(edges[-1] + 1.123457 + 0.01 * i, 6))
-    cells = [box((edges[i], 0.0, 0.0), (edges[i + 1], 7.654321, 3.210987)) for i in range(45)]
+    return [box((edges[i], 0.0, 0.0), (edges[i + 1], 7.654321, 3.210987)) for i in range(45)]
+
+
+def test_an_input_that_leaves_no_room_for_a_cell_is_refused_with_its_size():
+    model = load_model(None)  # the shipped model, which reads 1,024 tokens
+    cells = _row_of_blocks()
     script = write_script(cells, reuse=(cells[-1].halfspaces[1].surface,))
     with pytest.raises(CsgptError, match=r"the prompt is \d+ tokens .* fewer than a cell takes .* fewer cells"):
         complete(script, model=model, num_candidates=2)
+
+
+def test_an_input_too_long_for_the_model_is_fitted_to_it():
+    from csgpt.complete.inputs import cells_around, prompted_input
+    from csgpt.complete.settings import FIT_ROOM
+    from csgpt.script import read_script
+    from csgpt.train.prompts import encode_prompt
+
+    model = load_model(None)
+    cells = _row_of_blocks()
+    script = write_script(cells, reuse=(cells[-1].halfspaces[1].surface,))
+    said = []
+    result = complete(script, model=model, fit=True, time_limit=3, progress=lambda p: said.append(p.stage))
+    kept = len(result.input.cells)
+    assert 1 < kept < len(cells) and f"prompting {kept} of the input's 45 cells" in " ".join(said)
+    assert result.whole_input is not None and result.part_input_cells == tuple(cells)
+
+    def room(n):  # what the model has left after n cells around the reuse surface
+        part = cells_around(read_script(script), result.reuse, n)
+        return model.context_length - len(encode_prompt(model.tokenizer, prompted_input(part, part.reuse, "")[1]))
+
+    assert room(kept) >= FIT_ROOM > room(kept + 1)  # as many cells as leave the room
+
+
+def test_cli_fits_an_input_too_long_for_the_model_unless_told_how_many_cells(tmp_path, capsys):
+    cells = _row_of_blocks()
+    path = tmp_path / "row.py"
+    path.write_text(write_script(cells, reuse=(cells[-1].halfspaces[1].surface,)))
+    status = main(["complete", str(path), "-o", str(tmp_path / "out"), "--time-limit", "2", "--no-render", "--no-step"])
+    assert status in (0, 1) and "of the input's 45 cells, those around the reuse surfaces" in capsys.readouterr().err
+    status = main(["complete", str(path), "-o", str(tmp_path / "out"), "--cells", "45"])
+    assert status == 2 and "fewer than a cell takes" in capsys.readouterr().err
+
+
+def test_a_fitted_completion_is_written_after_the_whole_input():
+    import dataclasses
+
+    from csgpt.complete.complete import Candidate
+    from csgpt.complete.verdict import judge
+    from csgpt.script import read_script
+
+    cells = _row_of_blocks()
+    whole = read_script(write_script(cells))
+    prompted = read_script(write_script(cells[-1:], reuse=(cells[-1].halfspaces[1].surface,)))
+    on_end = "S7 = openmc.XPlane(x0=70.0)\nC2 = openmc.Cell(region=+S2 & -S7 & +S3 & -S4 & +S5 & -S6)\n"
+    best = Candidate(on_end, -1.0, 10, judge(on_end, prompted, prompted.reuse))
+    assert best.passed, best.problems
+    result = Completion(
+        prompted, write_script(prompted.cells, prompted.reuse), prompted.reuse, None, (best,), best, 1.0
+    )
+    assert read_script(result.full_script()).cells == (*cells[-1:], *best.script.cells)  # the prompted input only
+    fitted = dataclasses.replace(result, whole_input=whole)
+    part = read_script(fitted.full_script())
+    assert part.cells == (*cells, *best.script.cells) and fitted.part_input_cells == tuple(cells)
+    assert fitted.completion_script() == result.completion_script()  # named as in the prompt, as input.py is
+
+
+def test_a_candidate_that_overlaps_a_cell_left_out_of_the_prompt_fails():
+    from csgpt.complete.complete import Candidate, _clear_of
+    from csgpt.complete.verdict import judge
+    from csgpt.csg.shapes import box
+    from csgpt.script import read_script
+
+    prompted, beside = box((0, 0, 0), (10, 10, 10)), box((0, 10, 0), (10, 20, 10))
+    context = read_script(write_script([prompted], reuse=(prompted.halfspaces[5].surface,)))
+    on_top = (
+        "S7 = openmc.ZPlane(z0=15.0)\nS8 = openmc.YPlane(y0={y})\n"
+        "C2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S8 & +S6 & -S7)\n"
+    )
+    for y in (10.0, 12.0, 20.0):  # on top of the prompted box, and of part or all of the one beside: clear of both
+        candidate = Candidate(on_top.format(y=y), -1.0, 10, judge(on_top.format(y=y), context, context.reuse))
+        assert candidate.passed and _clear_of(candidate, [beside]) == candidate
+    inside = "S7 = openmc.YPlane(y0=15.0)\nC2 = openmc.Cell(region=+S1 & -S2 & +S4 & -S7 & +S5 & -S6)\n"
+    candidate = Candidate(inside, -1.0, 10, judge(inside, context, context.reuse))
+    assert candidate.passed  # beside the prompted box, within the one left out
+    cleared = _clear_of(candidate, [beside])
+    assert not cleared.passed and cleared.verdict.checks["overlap_free"] is False
+    assert "overlaps 1 of the input's cells that the prompt left out" in cleared.problems[-1]
 
 
 def test_a_model_of_another_prompt_format_is_refused(model_dir, tmp_path, source):

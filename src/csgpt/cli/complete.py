@@ -7,7 +7,7 @@ import sys
 from typing import Any
 
 from csgpt.cli.flags import add_config_flags, given_fields
-from csgpt.complete.settings import DecodingConfig
+from csgpt.complete.settings import FIT_ROOM, DecodingConfig
 
 __all__ = ["add_parser"]
 
@@ -25,7 +25,9 @@ def add_parser(sub: Any) -> None:
     p.add_argument(
         "--cells",
         type=int,
-        help="keep only N of the input's cells, those around the reuse surfaces (a part too large for the model)",
+        help="keep only N of the input's cells, those around the reuse surfaces (default: all of them, or when "
+        "they are too long a prompt for the model, as many as leave it "
+        f"{FIT_ROOM} tokens to complete with)",
     )
     p.add_argument("--text", help="what the completion should be, e.g. 'cylindrical boss on top'")
     p.add_argument("--model", help="a `csgpt train` output folder (default: the shipped model, text or no-text)")
@@ -52,6 +54,7 @@ def run(args: argparse.Namespace) -> int:
         args.model,
         DecodingConfig(**given_fields(args, DecodingConfig)),
         progress=lambda line: print(f"... {line}", file=sys.stderr),
+        fit=args.cells is None,
     )
     unjudged = f", {result.unjudged} of them because the checks could not judge them" if result.unjudged else ""
     print(

@@ -29,6 +29,7 @@ from csgpt.complete.budget import Deadline, Progress, ProgressCallback
 from csgpt.complete.grammar import GrammarLimits
 from csgpt.complete.inputs import (
     STEP_SUFFIXES,
+    cells_around,
     check_input,
     prompted_input,
     read_input,
@@ -37,7 +38,7 @@ from csgpt.complete.inputs import (
 )
 from csgpt.complete.model import LoadedModel, load_model
 from csgpt.complete.sampling import Sample, decoding_threads, sample_completions
-from csgpt.complete.settings import DecodingConfig
+from csgpt.complete.settings import FIT_ROOM, DecodingConfig
 from csgpt.complete.stepwise import grow_candidates
 from csgpt.complete.verdict import CHECKS, Verdict, judge
 from csgpt.csg.cells import Cell
@@ -115,6 +116,8 @@ class Completion:
         timings: seconds of each stage (``sampling``, with the checks of each cell as it is
             written; ``checks``, those of the whole candidates).
         timed_out: whether the time limit stopped the search before every candidate was done.
+        whole_input: the input as given when only the cells around the reuse surfaces were
+            prompted (``fit``: the whole was too long for the model), else None.
     """
 
     input: Script
@@ -127,6 +130,12 @@ class Completion:
     settings: dict[str, Any] = field(default_factory=dict)
     timings: dict[str, float] = field(default_factory=dict)
     timed_out: bool = False
+    whole_input: Script | None = None
+
+    @property
+    def part_input_cells(self) -> tuple[Cell, ...]:
+        """The input's cells that the part is made of: all of them, prompted or left out."""
+        return (self.whole_input or self.input).cells
 
     @property
     def reuse_names(self) -> tuple[str, ...]:
@@ -185,7 +194,13 @@ class Completion:
         return write_pair(self.input.cells, best.script.cells)[1]
 
     def full_script(self) -> str:
-        """The input followed by the best completion: one script that OpenMC runs."""
+        """The input followed by the best completion: one script that OpenMC runs.
+
+        When only some of the input's cells were prompted, the input is the whole of it, written
+        again with the completion so that the two name their surfaces alike.
+        """
+        if self.whole_input is not None:
+            return "".join(write_pair(self.whole_input.cells, self.cells))
         return self.input_script.rstrip("\n") + "\n" + self.completion_script()
 
     def why_none(self) -> str:
@@ -224,6 +239,7 @@ def complete(
     constrained: bool = True,
     limits: GrammarLimits = DEFAULT_LIMITS,
     progress: ProgressCallback | None = None,
+    fit: bool = False,
     **settings: Any,
 ) -> Completion:
     """Complete a partial part at the surfaces ``reuse``, optionally steered by ``text``.
@@ -240,6 +256,11 @@ def complete(
         limits: the grammar's bounds on one completion.
         progress: called with a :class:`~csgpt.complete.budget.Progress` at each stage, and
             while sampling about twice a second with the candidates, their cells and the time left.
+        fit: when the input leaves the completion fewer than :data:`~csgpt.complete.settings.FIT_ROOM` of the model's
+            tokens, prompt only as many of its cells around the reuse surfaces as leave that
+            many (:func:`~csgpt.complete.inputs.cells_around`); a candidate must then also clear
+            the cells left out, and the part written is the whole input with the completion
+            (:attr:`Completion.whole_input`). Off, a part too long for the model is refused.
         **settings: fields of :class:`DecodingConfig` to replace (``num_candidates=4``, ``time_limit=10``).
 
     Returns:
@@ -257,6 +278,8 @@ def complete(
     say = progress or (lambda _: None)
     prompt = _prompt(source, reuse, (text or "").strip() or None, say)
     loaded = _model(model, prompt.text, say)
+    if fit:
+        prompt = _fitted(prompt, loaded, say)
     return _search(_Search(loaded, prompt, decoding, constrained, limits, say))
 
 
@@ -269,12 +292,23 @@ class _Prompt:
         input_script: the input written in the script format, with its reuse line.
         reuse: the surfaces the completion must use.
         text: the text of the prompt, if any.
+        whole: the whole input when ``script`` is only the cells around the reuse surfaces (see
+            :func:`_fitted`), else None.
     """
 
     script: Script
     input_script: str
     reuse: tuple[Surface, ...]
     text: str | None
+    whole: Script | None = None
+
+    @property
+    def left_out(self) -> tuple[Cell, ...]:
+        """The input's cells the prompt leaves out."""
+        if self.whole is None:
+            return ()
+        kept = set(self.script.cells)
+        return tuple(c for c in self.whole.cells if c not in kept)
 
 
 @dataclass(frozen=True)
@@ -313,6 +347,68 @@ def _model(model: LoadedModel | str | Path | None, text: str | None, say: Progre
     return loaded
 
 
+def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Prompt:
+    """The prompt with as many of the input's cells around the reuse surfaces as leave the
+    completion :data:`~csgpt.complete.settings.FIT_ROOM` tokens, when the whole input leaves fewer (else as it is)."""
+    from csgpt.train.prompts import encode_prompt
+
+    def room(p: _Prompt) -> int:
+        return loaded.context_length - len(encode_prompt(loaded.tokenizer, p.input_script, p.text))
+
+    whole = prompt.script
+    if room(prompt) >= FIT_ROOM or len(whole.cells) == 1:
+        return prompt
+
+    def around(n: int) -> _Prompt:
+        part = cells_around(whole, prompt.reuse, n)
+        script, input_script = prompted_input(part, part.reuse, "<input>")
+        return _Prompt(script, input_script, tuple(script.reuse), prompt.text, whole)
+
+    best, lo, hi = None, 1, len(whole.cells) - 1
+    while lo <= hi:  # fewer cells, shorter prompt: the most that leave the room
+        mid = (lo + hi) // 2
+        if room(candidate := around(mid)) >= FIT_ROOM:
+            best, lo = candidate, mid + 1
+        else:
+            hi = mid - 1
+    if best is None:
+        return prompt  # not even one cell leaves the room: sampling says the part is too large
+    say(
+        Progress(
+            f"prompting {len(best.script.cells)} of the input's {len(whole.cells)} cells, those around the reuse "
+            f"surfaces: the whole input leaves the completion {max(room(prompt), 0)} of the model's "
+            f"{loaded.context_length} tokens"
+        )
+    )
+    return best
+
+
+def _clear_of(candidate: Candidate, left_out: Sequence[Cell]) -> Candidate:
+    """The candidate, failed when it overlaps a cell of the input the prompt left out."""
+    from csgpt.cad.checks import check_cells
+    from csgpt.csg.aligned import Box, axis_box
+
+    if not candidate.passed or candidate.script is None or not left_out:
+        return candidate
+    new = candidate.script.cells
+
+    def apart(a: Box, b: Box) -> bool:
+        return any(a_hi <= b_lo or b_hi <= a_lo for (a_lo, a_hi), (b_lo, b_hi) in zip(a, b))
+
+    boxes = [axis_box(c) for c in new]
+    near = [c for c in left_out if not all(apart(axis_box(c), b) for b in boxes)]
+    if not near:
+        return candidate
+    report = check_cells([*near, *new], contacts=False)
+    hits = {i for i, j in report.overlaps if i < len(near) <= j}
+    if not hits:
+        return candidate
+    verdict = candidate.verdict
+    problem = f"it overlaps {len(hits)} of the input's cells that the prompt left out"
+    checks = {**verdict.checks, "overlap_free": False}
+    return replace(candidate, verdict=replace(verdict, checks=checks, problems=(*verdict.problems, problem)))
+
+
 def _search(search: _Search) -> Completion:
     """Sample the candidates and check them, within the time limit; the most likely that passed is the best."""
     prompt, decoding, say = search.prompt, search.decoding, search.say
@@ -325,6 +421,7 @@ def _search(search: _Search) -> Completion:
     say(Progress("checking the candidates", seconds_left=deadline.left, time_limit=deadline.seconds))
     checking = time.perf_counter()
     candidates = _check_candidates(samples, prompt.script, prompt.reuse, deadline)
+    candidates = [_clear_of(c, prompt.left_out) for c in candidates]
     timings = {"sampling": checking - start, "checks": time.perf_counter() - checking}
     if scores is not None:
         candidates = [_with_following(c, scores) for c in candidates]
@@ -340,6 +437,7 @@ def _search(search: _Search) -> Completion:
         {"model": str(search.loaded.folder), **decoding.to_dict(), "constrained": search.constrained},
         timings,
         timed_out,
+        prompt.whole,
     )
 
 

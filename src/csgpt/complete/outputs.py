@@ -31,6 +31,7 @@ def completion_report(result: Completion) -> dict[str, Any]:
         "settings": result.settings,
         "seconds": round(result.seconds, 3),
         "timed_out": result.timed_out,
+        "input_cells": {"prompted": len(result.input.cells), "whole": len(result.part_input_cells)},
         "passed": result.best is not None,
         "best": result.candidates.index(result.best) if result.best else None,
         "why_none": result.why_none() or None,
@@ -67,9 +68,9 @@ def write_outputs(result: Completion, folder: str | Path, render: bool = True, s
         (staged / "completion.py").write_text(completion, encoding="utf-8")
         (staged / "part.py").write_text(result.full_script(), encoding="utf-8")
         if render:
-            write_png(draw(result.input.cells, result.cells), staged / "part.png")
+            write_png(draw(result.part_input_cells, result.cells), staged / "part.png")
         if step:
-            export_part(result.input.cells, result.cells, staged / "part.step")
+            export_part(result.part_input_cells, result.cells, staged / "part.step")
         (staged / "report.json").write_text(json.dumps(completion_report(result), indent=1) + "\n")
     return written
 
