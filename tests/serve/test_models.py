@@ -85,3 +85,23 @@ def test_csgpt_serve_without_a_model_accepts_texts(shipped, tmp_path):
         server.terminate()
         server.wait(timeout=30)
         log.close()
+
+
+def test_the_server_cuts_a_part_too_long_for_the_model_to_fit_and_answers_with_the_whole(shipped):
+    from tests.complete.test_complete import _row_of_blocks
+
+    cells = _row_of_blocks()  # 1,556 tokens as a prompt: the model reads 1,024
+    script = write_script(cells, reuse=(cells[-1].halfspaces[1].surface,))
+    reuse = script.splitlines()[0].removeprefix("# reuse:").split()
+    with TestClient(create_app(shipped)) as client:
+        response = client.post("/api/complete", json={"script": script, "reuse": reuse, "time_limit": 5})
+        assert response.status_code == 202, response.text
+        job = wait_job(client, response.json(), timeout=120)
+    assert job["status"] == "done", job["error"]  # uncut, it fails: the prompt leaves no room for a cell
+    result = job["result"]
+    assert result["cells"]["input"] == 45  # the whole row is shown, not the cells prompted
+    if result["passed"]:
+        from csgpt.script import read_script
+
+        part = read_script(result["full_script"])
+        assert part.cells[:45] == tuple(cells) and len(part.cells) == 45 + result["cells"]["output"]

@@ -6,7 +6,9 @@ Without a model of its own the server completes as ``csgpt complete`` does: with
 text model when a request has a text, with the shipped no-text model when it has none
 (:class:`ShippedModels`).
 The completion's cells are read back from its text with the safe reader, against the input as
-the completion saw it, so their surface names continue the input's.
+the completion saw it, so their surface names continue the input's. A part too long for the model
+is cut to fit as ``csgpt complete`` cuts it (``fit``); the outcome is then the whole part, the
+completion named as the whole part's surfaces are.
 """
 
 from __future__ import annotations
@@ -168,10 +170,11 @@ class Completer:
 
         say = progress_reporter(report)
         result = _api().complete(
-            script, reuse=list(reuse), text=text, model=self._model_for(text), config=settings, progress=say
+            script, reuse=list(reuse), text=text, model=self._model_for(text), config=settings, progress=say, fit=True
         )
         self._used = True
-        context = result.input  # read from input_script by the completion: its names are the script's
+        # read from input_script by the completion, its names the script's; the whole part if cut to fit
+        context = result.whole_input or result.input
         model = str(result.settings.get("model")) if result.settings.get("model") else None
         candidates = tuple(
             {
@@ -186,8 +189,7 @@ class Completer:
         if result.best is None:
             why = result.why_none()
             return CompletionOutcome(context, None, None, None, {}, candidates, why, model, timed_out, seconds)
-        completion_text = result.completion_script()
-        completion = result.best.script  # the candidate as the checks read it
+        context, completion, completion_text = _named_alike(result)
         return CompletionOutcome(
             context,
             completion,
@@ -199,6 +201,22 @@ class Completer:
             timed_out=timed_out,
             seconds=seconds,
         )
+
+
+def _named_alike(result: Any) -> tuple[Script, Script, str]:
+    """The input, the best completion's cells (every name in scope) and its text, named alike.
+
+    As the completion saw them; for a part cut to fit (``whole_input``), the whole part and the
+    completion as :meth:`~csgpt.complete.Completion.full_script` writes them, one set of names.
+    """
+    from csgpt.script import read_completion, read_script
+    from csgpt.script.writer import write_pair
+
+    if result.whole_input is None:
+        return result.input, result.best.script, result.completion_script()
+    input_text, completion_text = write_pair(result.whole_input.cells, result.cells)
+    context = read_script(input_text, "<the whole part>")
+    return context, read_completion(completion_text, context), completion_text
 
 
 def _api() -> Any:
