@@ -256,10 +256,11 @@ def complete(
         limits: the grammar's bounds on one completion.
         progress: called with a :class:`~csgpt.complete.budget.Progress` at each stage, and
             while sampling about twice a second with the candidates, their cells and the time left.
-        fit: when the input leaves the completion fewer than :data:`~csgpt.complete.settings.FIT_ROOM` of the model's
-            tokens, prompt only as many of its cells around the reuse surfaces as leave that
-            many (:func:`~csgpt.complete.inputs.cells_around`); a candidate must then also clear
-            the cells left out, and the part written is the whole input with the completion
+        fit: when the input leaves the completion fewer than
+            :data:`~csgpt.complete.settings.FIT_ROOM` of the model's tokens, prompt only as many
+            of its cells around the reuse surfaces as leave that many
+            (:func:`~csgpt.complete.inputs.cells_around`); a candidate must then also clear the
+            cells left out, and the part written is the whole input with the completion
             (:attr:`Completion.whole_input`). Off, a part too long for the model is refused.
         **settings: fields of :class:`DecodingConfig` to replace (``num_candidates=4``, ``time_limit=10``).
 
@@ -294,6 +295,7 @@ class _Prompt:
         text: the text of the prompt, if any.
         whole: the whole input when ``script`` is only the cells around the reuse surfaces (see
             :func:`_fitted`), else None.
+        left_out: the cells of ``whole`` that ``script`` leaves out.
     """
 
     script: Script
@@ -301,14 +303,7 @@ class _Prompt:
     reuse: tuple[Surface, ...]
     text: str | None
     whole: Script | None = None
-
-    @property
-    def left_out(self) -> tuple[Cell, ...]:
-        """The input's cells the prompt leaves out."""
-        if self.whole is None:
-            return ()
-        kept = set(self.script.cells)
-        return tuple(c for c in self.whole.cells if c not in kept)
+    left_out: tuple[Cell, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -349,7 +344,8 @@ def _model(model: LoadedModel | str | Path | None, text: str | None, say: Progre
 
 def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Prompt:
     """The prompt with as many of the input's cells around the reuse surfaces as leave the
-    completion :data:`~csgpt.complete.settings.FIT_ROOM` tokens, when the whole input leaves fewer (else as it is)."""
+    completion :data:`~csgpt.complete.settings.FIT_ROOM` tokens, when the whole input leaves
+    fewer (else as it is)."""
     from csgpt.train.prompts import encode_prompt
 
     def room(p: _Prompt) -> int:
@@ -360,9 +356,11 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
         return prompt
 
     def around(n: int) -> _Prompt:
-        part = cells_around(whole, prompt.reuse, n)
+        part = cells_around(whole, prompt.reuse, n)  # the whole's own cells, before the prompt rewrites them
         script, input_script = prompted_input(part, part.reuse, "<input>")
-        return _Prompt(script, input_script, tuple(script.reuse), prompt.text, whole)
+        kept = set(part.cells)
+        left_out = tuple(c for c in whole.cells if c not in kept)
+        return _Prompt(script, input_script, tuple(script.reuse), prompt.text, whole, left_out)
 
     best, lo, hi = None, 1, len(whole.cells) - 1
     while lo <= hi:  # fewer cells, shorter prompt: the most that leave the room
