@@ -17,9 +17,11 @@ from csgpt.errors import CsgptError
 
 __all__ = ["FIT_ROOM", "DecodingConfig", "flag_name"]
 
-FIT_ROOM = 256
-"""Tokens a prompt cut to fit the model leaves the completion (``complete(fit=True)``): 9 in 10
-completions of the real test split are shorter (p50 110, p90 219, p95 267 tokens)."""
+FIT_ROOM = 512
+"""Tokens a prompt cut to fit the model leaves the completion (``complete(fit=True)``): half of
+the shipped models' 1,024, so that a cut prompt is no longer than the inputs they were trained on
+(of 400 real test pairs, the longest input is 411 tokens, p90 317) and leaves room for nearly
+every completion (p90 219 tokens)."""
 
 
 def flag_name(name: str) -> str:
