@@ -124,3 +124,31 @@ def test_with_a_text_each_passed_candidate_says_how_much_of_it_it_has():
     passed = [c for c in result.candidates if c.passed]
     assert all(c.follows is not None and 0.0 <= c.follows <= 1.0 for c in passed)
     assert result.best.follows == max(c.follows for c in passed)
+
+
+def test_a_whole_real_part_too_long_for_the_model_completes_at_the_top_face_it_is_told_of(tmp_path, capsys):
+    """A 42-cell ABC part, as a user brings it: refused without surfaces, naming its top face;
+    completed at that face, cut to fit the model, and written whole with the completion."""
+    import re
+
+    from csgpt.cli import main
+    from csgpt.script import read_script_file
+    from csgpt.script.reader import read_completion_file
+    from tests.helpers import needs_freecad, shared_data
+
+    step = shared_data("abc-aligned-large", "00001484.step")
+    needs_freecad()
+    assert main(["complete", str(step), "-o", str(tmp_path / "none")]) == 2
+    refusal = capsys.readouterr().err
+    top = re.search(r"--reuse (S\d+) to build on its top face", refusal)
+    assert top is not None, refusal
+    for seed in range(3):
+        out = tmp_path / f"seed-{seed}"
+        status = main(["complete", str(step), "--reuse", top[1], "--seed", str(seed), "-o", str(out), "--no-render"])
+        if status == 0:
+            break
+    assert status == 0, capsys.readouterr().err
+    report = json.loads((out / "report.json").read_text())
+    assert report["input_cells"]["whole"] == 42 > report["input_cells"]["prompted"]
+    added = read_completion_file(out / "completion.py", read_script_file(out / "input.py")).cells
+    assert len(read_script_file(out / "part.py").cells) == 42 + len(added) and added
