@@ -26,16 +26,18 @@ make real-parts
     --weight abc=2 --workers 2
 "$BIN/csgpt" annotate "$WORK/data-text" --annotator describe --phrasings train --workers 2
 
-# Side by side, one torch thread each: tiny models gain little from a second thread. The no-text
-# model is trained longer, in two runs: 5,000 steps more from the first, the learning rate warmed
-# again to half its first peak (about 55 minutes more at one thread). The text model's evaluations
-# (200 pairs of each test split: the real parts' and the synthetic ones') run meanwhile.
+# Side by side, one torch thread each: tiny models gain little from a second thread. Each model is
+# trained longer, in two runs: 5,000 steps more from the first, the learning rate warmed again to
+# half its first peak (about 50 minutes more at one thread). The text model's evaluations (200
+# pairs of each test split: the real parts' and the synthetic ones') run after its second run.
 ("$BIN/csgpt" train "$WORK/data" -o "$WORK/model-notext-first" --preset tiny --no-text --max-steps 11000 --threads 1 &&
     "$BIN/csgpt" train "$WORK/data" -o "$WORK/model-notext" --preset tiny --no-text \
         --base-model "$WORK/model-notext-first" --max-steps 5000 --lr 0.001 --warmup-steps 100 --threads 1) &
 NOTEXT=$!
-"$BIN/csgpt" train "$WORK/data-text" -o "$WORK/model-text" --preset tiny --text --pretokenizer words \
+"$BIN/csgpt" train "$WORK/data-text" -o "$WORK/model-text-first" --preset tiny --text --pretokenizer words \
     --max-steps 8000 --threads 1
+"$BIN/csgpt" train "$WORK/data-text" -o "$WORK/model-text" --preset tiny --text \
+    --base-model "$WORK/model-text-first" --max-steps 5000 --lr 0.001 --warmup-steps 100 --threads 1
 for kind in real synthetic; do
     "$BIN/csgpt" evaluate --model "$WORK/model-text" --data "$WORK/data-text" --source $kind --limit 200 \
         -o "$WORK/eval-text-$kind"
