@@ -2,9 +2,11 @@
 # How the default models under src/csgpt/models/ are made, from this repository and the real parts
 # (`make real-parts`: MFCAD and ABC from ../shared/data, KiCad's models from Debian; 44 minutes the
 # first time, kept in build/real-parts/ after). On 2 idle CPU cores, after real-parts: synth and
-# convert (12 minutes), the two datasets (5 minutes), annotate (about 25 minutes), the trainings
-# side by side, one thread each (about 130 minutes: the no-text model's two runs, with the text
-# model's training and evaluations beside them), the no-text model's evaluations (about 25 minutes).
+# convert (12 minutes), the two datasets (5 minutes), annotate (4 minutes on 2026-12-21), the
+# trainings side by side, one thread each: the no-text model's two runs (about 130 minutes) and
+# its evaluations (about 25 minutes) beside the text model's two runs (about 100 minutes) and its
+# evaluations (over 2 hours: on 2026-12-21 its 200 real pairs were stopped after 142 in 36 minutes,
+# the KiCad pairs, last, being the slowest). About 5 hours in all: more than the 3 hours wanted.
 #
 #   bash scripts/train-default-models.sh [WORK_DIR]
 set -euo pipefail
