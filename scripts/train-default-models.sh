@@ -6,7 +6,7 @@
 # trainings side by side, one thread each: the no-text model's two runs (about 130 minutes) and
 # its evaluations (about 25 minutes) beside the text model's two runs (about 100 minutes) and its
 # evaluations (over 2 hours: on 2026-12-21 its 200 real pairs were stopped after 142 in 36 minutes,
-# the KiCad pairs, last, being the slowest). About 5 hours in all: more than the 3 hours wanted.
+# the KiCad pairs, last, being the slowest). About 4 to 5 hours in all, over the 3 hours wanted.
 #
 #   bash scripts/train-default-models.sh [WORK_DIR]
 set -euo pipefail
