@@ -351,8 +351,8 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
     def room(p: _Prompt) -> int:
         return loaded.context_length - len(encode_prompt(loaded.tokenizer, p.input_script, p.text))
 
-    whole = prompt.script
-    if room(prompt) >= FIT_ROOM or len(whole.cells) == 1:
+    whole, whole_room = prompt.script, room(prompt)
+    if whole_room >= FIT_ROOM or len(whole.cells) == 1:
         return prompt
 
     def around(n: int) -> _Prompt:
@@ -374,7 +374,7 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
     say(
         Progress(
             f"prompting {len(best.script.cells)} of the input's {len(whole.cells)} cells, those around the reuse "
-            f"surfaces: the whole input leaves the completion {max(room(prompt), 0)} of the model's "
+            f"surfaces: the whole input leaves the completion {max(whole_room, 0)} of the model's "
             f"{loaded.context_length} tokens"
         )
     )

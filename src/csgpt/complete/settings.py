@@ -19,9 +19,8 @@ __all__ = ["FIT_ROOM", "DecodingConfig", "flag_name"]
 
 FIT_ROOM = 512
 """Tokens a prompt cut to fit the model leaves the completion (``complete(fit=True)``): half of
-the shipped models' 1,024, so that a cut prompt is no longer than the inputs they were trained on
-(of 400 real test pairs, the longest input is 411 tokens, p90 317) and leaves room for nearly
-every completion (p90 219 tokens)."""
+the shipped models' 1,024, so that a cut prompt is about as long as the longest inputs they were
+trained on, with room left for the completion."""
 
 
 def flag_name(name: str) -> str:

@@ -189,12 +189,12 @@ class Completer:
         if result.best is None:
             why = result.why_none()
             return CompletionOutcome(context, None, None, None, {}, candidates, why, model, timed_out, seconds)
-        context, completion, completion_text = _named_alike(result)
+        context, completion, completion_text, full_script = _named_alike(result)
         return CompletionOutcome(
             context,
             completion,
             completion_text,
-            result.full_script(),
+            full_script,
             {str(k): bool(v) for k, v in result.checks.items()},
             candidates,
             model=model,
@@ -203,8 +203,8 @@ class Completer:
         )
 
 
-def _named_alike(result: Any) -> tuple[Script, Script, str]:
-    """The input, the best completion's cells (every name in scope) and its text, named alike.
+def _named_alike(result: Any) -> tuple[Script, Script, str, str]:
+    """The input, the best completion's cells (every name in scope), its text and the full script, named alike.
 
     As the completion saw them; for a part cut to fit (``whole_input``), the whole part and the
     completion as :meth:`~csgpt.complete.Completion.full_script` writes them, one set of names.
@@ -213,10 +213,10 @@ def _named_alike(result: Any) -> tuple[Script, Script, str]:
     from csgpt.script.writer import write_pair
 
     if result.whole_input is None:
-        return result.input, result.best.script, result.completion_script()
-    input_text, completion_text = write_pair(result.whole_input.cells, result.cells)
+        return result.input, result.best.script, result.completion_script(), result.full_script()
+    input_text, completion_text = write_pair(result.whole_input.cells, result.cells)  # as full_script() writes them
     context = read_script(input_text, "<the whole part>")
-    return context, read_completion(completion_text, context), completion_text
+    return context, read_completion(completion_text, context), completion_text, input_text + completion_text
 
 
 def _api() -> Any:
