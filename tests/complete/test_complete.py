@@ -136,7 +136,10 @@ def test_cli_fits_an_input_too_long_for_the_model_unless_told_how_many_cells(tmp
     cells = _row_of_blocks()
     path = tmp_path / "row.py"
     path.write_text(write_script(cells, reuse=(cells[-1].halfspaces[1].surface,)))
-    status = main(["complete", str(path), "-o", str(tmp_path / "out"), "--time-limit", "2", "--no-render", "--no-step"])
+    quick = ["-o", str(tmp_path / "out"), "--time-limit", "2", "--no-render", "--no-step"]
+    status = main(["complete", str(path), *quick])  # built on the last block's end face: the box under it
+    assert status in (0, 1) and "prompting the box of the input's cells under the faces" in capsys.readouterr().err
+    status = main(["complete", str(path), *quick, "--beside"])
     assert status in (0, 1) and "of the input's 45 cells, those around the reuse surfaces" in capsys.readouterr().err
     status = main(["complete", str(path), "-o", str(tmp_path / "out"), "--cells", "45"])
     assert status == 2 and "fewer than a cell takes" in capsys.readouterr().err
@@ -165,27 +168,34 @@ def test_a_fitted_completion_is_written_after_the_whole_input():
     assert fitted.completion_script() == result.completion_script()  # named as in the prompt, as input.py is
 
 
-def test_a_candidate_that_overlaps_a_cell_left_out_of_the_prompt_fails():
-    from csgpt.complete.complete import Candidate, _clear_of
+def test_a_candidate_is_checked_against_the_cells_the_prompt_left_out():
+    from csgpt.complete.stepwise import _step_problem
     from csgpt.complete.verdict import judge
     from csgpt.csg.shapes import box
     from csgpt.script import read_script
 
     prompted, beside = box((0, 0, 0), (10, 10, 10)), box((0, 10, 0), (10, 20, 10))
     context = read_script(write_script([prompted], reuse=(prompted.halfspaces[5].surface,)))
+    part = [beside, *context.cells]  # the whole input: the box beside first, so that it is C1
     on_top = (
         "S7 = openmc.ZPlane(z0=15.0)\nS8 = openmc.YPlane(y0={y})\n"
         "C2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S8 & +S6 & -S7)\n"
     )
     for y in (10.0, 12.0, 20.0):  # on top of the prompted box, and of part or all of the one beside: clear of both
-        candidate = Candidate(on_top.format(y=y), -1.0, 10, judge(on_top.format(y=y), context, context.reuse))
-        assert candidate.passed and _clear_of(candidate, [beside]) == candidate
+        assert judge(on_top.format(y=y), context, context.reuse, part=part).passed
     inside = "S7 = openmc.YPlane(y0=15.0)\nC2 = openmc.Cell(region=+S1 & -S2 & +S4 & -S7 & +S5 & -S6)\n"
-    candidate = Candidate(inside, -1.0, 10, judge(inside, context, context.reuse))
-    assert candidate.passed  # beside the prompted box, within the one left out
-    cleared = _clear_of(candidate, [beside])
-    assert not cleared.passed and cleared.verdict.checks["overlap_free"] is False
-    assert "overlaps 1 of the input's cells that the prompt left out" in cleared.problems[-1]
+    assert judge(inside, context, context.reuse).passed  # beside the prompted box, within the one left out
+    verdict = judge(inside, context, context.reuse, part=part)
+    assert not verdict.passed and verdict.checks["overlap_free"] is False
+    assert "C1 and C3 share" in verdict.problems[0]  # named as in the whole part
+    assert _step_problem(inside, context)[0] is None
+    problem, _ = _step_problem(inside, context, part=part)
+    assert problem is not None and problem.reason == "the cell overlaps C1"
+    far = (
+        "S7 = openmc.XPlane(x0=30.0)\nS8 = openmc.XPlane(x0=40.0)\n"
+        "C2 = openmc.Cell(region=+S7 & -S8 & +S3 & -S4 & +S5 & -S6)\n"
+    )
+    assert judge(far, context, (), part=part).problems == ("cells C3 do not touch the input",)
 
 
 def test_a_model_of_another_prompt_format_is_refused(model_dir, tmp_path, source):

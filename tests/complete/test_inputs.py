@@ -215,3 +215,29 @@ def test_an_input_without_reuse_is_refused_naming_its_outer_faces(no_model):
         "S4 +y side (y = 10)"
     )
     assert "S1..S8" in message
+
+
+def test_the_box_of_the_cells_under_faces_to_build_on_stands_for_a_part_at_those_faces():
+    from csgpt.complete.inputs import face_envelope
+    from csgpt.csg.shapes import box
+    from csgpt.script import read_script, write_script
+    from csgpt.script.reuse import input_sides
+
+    slab, block = box((0, 0, 0), (20, 10, 5)), box((0, 0, 5), (10, 10, 8))  # a step: a block on half a slab
+    script = read_script(write_script([slab, block]))
+    z5, z8, x20 = block.halfspaces[4].surface, block.halfspaces[5].surface, slab.halfspaces[1].surface
+
+    def envelope(*reuse):
+        found = face_envelope(script, reuse, input_sides(script.cells, reuse))
+        return None if found is None else found.cells
+
+    assert envelope(z8) == (box((0, 0, 0), (10, 10, 8)),)  # the top face: the block, down through the slab
+    assert envelope(x20) == (box((0, 0, 0), (20, 10, 5)),)  # the +x end: the slab, from the part's -x end
+    assert envelope(z8, x20) == (box((0, 0, 0), (20, 10, 8)),)  # both: the box of both cells
+    assert envelope(z5) is None  # between the two cells: no side
+    cylinder = read_script((Path(__file__).parents[2] / "examples" / "simple" / "cylinder.py").read_text())
+    side, top = cylinder.names["S1"], cylinder.names["S3"]
+    assert face_envelope(cylinder, (side,), input_sides(cylinder.cells, (side,))) is None  # not a plane
+    assert face_envelope(cylinder, (top,), input_sides(cylinder.cells, (top,))).cells == (
+        box((-15, -15, 0), (15, 15, 8)),
+    )

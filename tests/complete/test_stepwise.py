@@ -305,3 +305,22 @@ def _steps(output: str) -> list[str]:
             steps.append(step)
             step = ""
     return steps
+
+
+def test_the_input_side_of_a_face_built_on_is_forbidden_and_a_step_that_takes_it_rejected(model):
+    from csgpt.complete.stepwise import _step_problem
+    from csgpt.script.reuse import input_sides
+
+    context = read_script(PLATE)
+    tokens = CellTokens(model.tokenizer)
+    closed = input_sides(context.cells, context.reuse)  # -S6: below the plate's top face
+    beside = NEW + "C2 = openmc.Cell(region=+S2 & -S9 & +S3 & -S4 & +S5 & -S"  # x 10..20 beside the plate
+    free = ReferenceGuard(tokens, context, [""], [context.cells]), tokens
+    on_faces = ReferenceGuard(tokens, context, [""], [context.cells], closed), tokens
+    assert "6" not in forbidden(free, beside)[0]  # z < 5 beside the plate: a sound cell
+    digits, _, _ = forbidden(on_faces, beside)
+    assert "6" in digits and "7" not in digits  # z < 8 may still follow
+    step = NEW + "C2 = openmc.Cell(region=+S2 & -S9 & +S3 & -S4 & +S5 & -S6)\n"
+    assert _step_problem(step, context)[0] is None
+    problem, _ = _step_problem(step, context, closed)
+    assert problem is not None and "built beside the faces: C2 takes -S6" in problem.reason

@@ -3,6 +3,17 @@ from csgpt.examples import EXAMPLES
 from csgpt.script import read_script
 from csgpt.script.writer import write_pair
 
+PLATE = """# reuse: S6
+import openmc
+S1 = openmc.XPlane(x0=0.0)
+S2 = openmc.XPlane(x0=10.0)
+S3 = openmc.YPlane(y0=0.0)
+S4 = openmc.YPlane(y0=10.0)
+S5 = openmc.ZPlane(z0=0.0)
+S6 = openmc.ZPlane(z0=5.0)
+C1 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S5 & -S6)
+"""
+
 
 def boss_plate():
     """The boss plate cut after its plate: input C1, and the true completion."""
@@ -89,3 +100,17 @@ def test_a_cell_too_costly_to_judge_is_an_error_the_completion_can_count():
 
     with pytest.raises(WorkLimitError, match="cell C1 has 33 cylinders"):
         cell_fault(crossed_holes(11), [box((0, 0, -5), (20, 20, 0))])
+
+
+def test_a_completion_built_on_the_faces_may_not_take_the_input_side_of_one():
+    from csgpt.script.reuse import input_sides
+
+    plate = read_script(PLATE)
+    closed = input_sides(plate.cells, plate.reuse)  # S6, z = 5, the plate's top: the plate is below it
+    beside = "S7 = openmc.XPlane(x0=20.0)\nC2 = openmc.Cell(region=+S2 & -S7 & +S3 & -S4 & +S5 & -S6)\n"
+    on_top = "S7 = openmc.ZPlane(z0=9.0)\nC2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S6 & -S7)\n"
+    assert judge(beside, plate, plate.reuse).passed  # beside the plate under z = 5: sound, and S6 is used
+    verdict = judge(beside, plate, plate.reuse, closed=closed)
+    assert not verdict.passed and verdict.checks["reuse_used"] is False
+    assert verdict.problems == ("it is built beside the faces, not on them: C2 takes -S6, the input's side",)
+    assert judge(on_top, plate, plate.reuse, closed=closed).passed

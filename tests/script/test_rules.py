@@ -42,3 +42,17 @@ def test_reuse_names_and_their_use():
     used = [c for c in script.cells if s1 in c.surfaces]
     assert unused_surfaces(used, [s1]) == []
     assert unused_surfaces((), [s2, s1]) == [s2, s1]
+
+
+def test_the_input_side_of_a_reuse_surface_is_where_every_input_cell_bounded_by_it_lies():
+    from csgpt.csg.cells import Halfspace
+    from csgpt.csg.shapes import box
+    from csgpt.script.reuse import input_sides, off_side
+
+    lower, upper = box((0, 0, 0), (10, 10, 5)), box((0, 0, 5), (10, 10, 8))  # a block in two layers
+    z5, z8, x0 = lower.halfspaces[5].surface, upper.halfspaces[5].surface, lower.halfspaces[0].surface
+    sides = input_sides([lower, upper], (z5, z8, x0))
+    assert sides == {Halfspace(z8, -1), Halfspace(x0, 1)}  # z = 5 bounds cells on both sides: it has none
+    beside = box((10, 0, 0), (20, 10, 8))  # under the top face z = 8, beside the block
+    on_top = box((2, 2, 8), (8, 8, 12))
+    assert off_side([on_top, beside], sides) == [(1, Halfspace(z8, -1))]

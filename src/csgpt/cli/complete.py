@@ -29,6 +29,12 @@ def add_parser(sub: Any) -> None:
         "they are too long a prompt for the model, as many as leave it "
         f"{FIT_ROOM} tokens to complete with)",
     )
+    p.add_argument(
+        "--beside",
+        action="store_true",
+        help="let the completion lie beside the input under a reuse surface, as in GEOUNED's training pairs "
+        "(default: built on the reuse surfaces as faces, from the side away from the input)",
+    )
     p.add_argument("--text", help="what the completion should be, e.g. 'cylindrical boss on top'")
     p.add_argument("--model", help="a `csgpt train` output folder (default: the shipped model, text or no-text)")
     add_config_flags(p.add_argument_group("decoding"), DecodingConfig, DecodingConfig())
@@ -55,6 +61,7 @@ def run(args: argparse.Namespace) -> int:
         DecodingConfig(**given_fields(args, DecodingConfig)),
         progress=lambda line: print(f"... {line}", file=sys.stderr),
         fit=args.cells is None,
+        on_faces=not args.beside,
     )
     unjudged = f", {result.unjudged} of them because the checks could not judge them" if result.unjudged else ""
     print(

@@ -31,6 +31,7 @@ from csgpt.complete.inputs import (
     STEP_SUFFIXES,
     cells_around,
     check_input,
+    face_envelope,
     prompted_input,
     read_input,
     reuse_surfaces,
@@ -41,10 +42,11 @@ from csgpt.complete.sampling import Sample, decoding_threads, sample_completions
 from csgpt.complete.settings import FIT_ROOM, DecodingConfig
 from csgpt.complete.stepwise import grow_candidates
 from csgpt.complete.verdict import CHECKS, Verdict, judge
-from csgpt.csg.cells import Cell
+from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import Surface
 from csgpt.errors import CsgptError
 from csgpt.script import Script, write_pair
+from csgpt.script.reuse import input_sides
 
 __all__ = ["STEP_SUFFIXES", "Candidate", "Completion", "DecodingConfig", "best_of", "complete", "read_input"]
 
@@ -54,7 +56,7 @@ FAILURES = {
     "cells_valid": "unbounded or empty cells",
     "overlap_free": "overlapping cells",
     "connected": "cells apart from the input",
-    "reuse_used": "reuse surfaces left unused",
+    "reuse_used": "reuse surfaces left unused or built beside",
 }
 """How :meth:`Completion.why_none` names each failed check of :data:`~csgpt.complete.verdict.CHECKS`."""
 
@@ -116,8 +118,9 @@ class Completion:
         timings: seconds of each stage (``sampling``, with the checks of each cell as it is
             written; ``checks``, those of the whole candidates).
         timed_out: whether the time limit stopped the search before every candidate was done.
-        whole_input: the input as given when only the cells around the reuse surfaces were
-            prompted (``fit``: the whole was too long for the model), else None.
+        whole_input: the input as given when only the cells around the reuse surfaces, or the
+            box of those under the faces built on, were prompted (``fit``: the whole was too
+            long for the model), else None.
     """
 
     input: Script
@@ -222,11 +225,12 @@ class Completion:
         return f"{late}none of the {n} candidates passed the checks: {listed}{example}"
 
 
-def _judged(text: str, context: Script, reuse: tuple[Surface, ...], stopped: str | None) -> Verdict:
+def _judged(text: str, prompt: _Prompt, stopped: str | None) -> Verdict:
     """The checks' verdict on a candidate; one that stopped unfinished fails to parse, saying why it stopped."""
     if stopped is not None:
         return Verdict(None, {"parses": False}, (f"it stopped unfinished: {stopped}",))
-    return judge(text, context, reuse)
+    part = None if prompt.whole is None else prompt.whole.cells
+    return judge(text, prompt.script, prompt.reuse, closed=prompt.closed, part=part)
 
 
 def complete(
@@ -240,6 +244,7 @@ def complete(
     limits: GrammarLimits = DEFAULT_LIMITS,
     progress: ProgressCallback | None = None,
     fit: bool = False,
+    on_faces: bool = False,
     **settings: Any,
 ) -> Completion:
     """Complete a partial part at the surfaces ``reuse``, optionally steered by ``text``.
@@ -257,11 +262,18 @@ def complete(
         progress: called with a :class:`~csgpt.complete.budget.Progress` at each stage, and
             while sampling about twice a second with the candidates, their cells and the time left.
         fit: when the input leaves the completion fewer than
-            :data:`~csgpt.complete.settings.FIT_ROOM` of the model's tokens, prompt only as many
-            of its cells around the reuse surfaces as leave that many
-            (:func:`~csgpt.complete.inputs.cells_around`); a candidate must then also clear the
-            cells left out, and the part written is the whole input with the completion
-            (:attr:`Completion.whole_input`). Off, a part too long for the model is refused.
+            :data:`~csgpt.complete.settings.FIT_ROOM` of the model's tokens, prompt less of it
+            (see :func:`_fitted`): with ``on_faces``, the box of its cells under the faces when
+            the faces are sides of that box, else as many of its cells around the reuse surfaces
+            as leave that many tokens (:func:`~csgpt.complete.inputs.cells_around`). A candidate
+            is still checked against every cell of the input, and the part written is the whole
+            input with the completion (:attr:`Completion.whole_input`). Off, a part too long
+            for the model is refused.
+        on_faces: build on the reuse surfaces as faces, from the side away from the input: no
+            cell may take the input's side of a reuse surface that has the input on one side
+            only (:func:`~csgpt.script.reuse.input_sides`; the top face of a plate is built on
+            from above). Off, a cell may lie beside the input under the surface, as in GEOUNED's
+            training pairs (``csgpt evaluate`` keeps it off: the ground truth does that).
         **settings: fields of :class:`DecodingConfig` to replace (``num_candidates=4``, ``time_limit=10``).
 
     Returns:
@@ -279,6 +291,8 @@ def complete(
     say = progress or (lambda _: None)
     prompt = _prompt(source, reuse, (text or "").strip() or None, say)
     loaded = _model(model, prompt.text, say)
+    if on_faces:
+        prompt = replace(prompt, on_faces=True, closed=input_sides(prompt.script.cells, prompt.reuse))
     if fit:
         prompt = _fitted(prompt, loaded, say)
     return _search(_Search(loaded, prompt, decoding, constrained, limits, say))
@@ -293,9 +307,11 @@ class _Prompt:
         input_script: the input written in the script format, with its reuse line.
         reuse: the surfaces the completion must use.
         text: the text of the prompt, if any.
-        whole: the whole input when ``script`` is only the cells around the reuse surfaces (see
-            :func:`_fitted`), else None.
-        left_out: the cells of ``whole`` that ``script`` leaves out.
+        whole: the whole input when ``script`` is only the cells around the reuse surfaces, or
+            the box of those under the faces built on (see :func:`_fitted`), else None. A
+            candidate is checked against its cells.
+        on_faces: whether the completion is built on the reuse surfaces as faces (see :func:`complete`).
+        closed: then, the half-spaces no cell of the completion may take.
     """
 
     script: Script
@@ -303,7 +319,8 @@ class _Prompt:
     reuse: tuple[Surface, ...]
     text: str | None
     whole: Script | None = None
-    left_out: tuple[Cell, ...] = ()
+    on_faces: bool = False
+    closed: frozenset[Halfspace] = frozenset()
 
 
 @dataclass(frozen=True)
@@ -343,9 +360,15 @@ def _model(model: LoadedModel | str | Path | None, text: str | None, say: Progre
 
 
 def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Prompt:
-    """The prompt with as many of the input's cells around the reuse surfaces as leave the
-    completion :data:`~csgpt.complete.settings.FIT_ROOM` tokens, when the whole input leaves
-    fewer (else as it is)."""
+    """The prompt made short enough to leave the completion
+    :data:`~csgpt.complete.settings.FIT_ROOM` tokens, when the whole input leaves fewer (else as it is).
+
+    Built on faces (``prompt.closed``) that are sides of the box of the cells under them, it is
+    that box (:func:`~csgpt.complete.inputs.face_envelope`): on a few of a real part's cells the
+    model fills the part's own layer beside them, as GEOUNED's pairs do, and on a box it builds
+    on the face. Else it is as many of the input's cells around the reuse surfaces as leave the
+    room. Either way ``whole`` keeps the input, which the candidates are checked against.
+    """
     from csgpt.train.prompts import encode_prompt
 
     def room(p: _Prompt) -> int:
@@ -354,18 +377,22 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
     whole, whole_room = prompt.script, room(prompt)
     if whole_room >= FIT_ROOM or len(whole.cells) == 1:
         return prompt
+    short = f"the whole input leaves the completion {max(whole_room, 0)} of the model's {loaded.context_length} tokens"
 
-    def around(n: int) -> _Prompt:
-        part = cells_around(whole, prompt.reuse, n)  # the whole's own cells, before the prompt rewrites them
+    def shown(part: Script) -> _Prompt:
         script, input_script = prompted_input(part, part.reuse, "<input>")
-        kept = set(part.cells)
-        left_out = tuple(c for c in whole.cells if c not in kept)
-        return _Prompt(script, input_script, tuple(script.reuse), prompt.text, whole, left_out)
+        return replace(prompt, script=script, input_script=input_script, reuse=tuple(script.reuse), whole=whole)
+
+    envelope = face_envelope(whole, prompt.reuse, prompt.closed) if prompt.closed else None
+    if envelope is not None and room(boxed := shown(envelope)) >= FIT_ROOM:
+        say(Progress(f"prompting the box of the input's cells under the faces to build on: {short}"))
+        return boxed
 
     best, lo, hi = None, 1, len(whole.cells) - 1
     while lo <= hi:  # fewer cells, shorter prompt: the most that leave the room
         mid = (lo + hi) // 2
-        if room(candidate := around(mid)) >= FIT_ROOM:
+        # the whole's own cells, before the prompt rewrites them
+        if room(candidate := shown(cells_around(whole, prompt.reuse, mid))) >= FIT_ROOM:
             best, lo = candidate, mid + 1
         else:
             hi = mid - 1
@@ -374,37 +401,10 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
     say(
         Progress(
             f"prompting {len(best.script.cells)} of the input's {len(whole.cells)} cells, those around the reuse "
-            f"surfaces: the whole input leaves the completion {max(whole_room, 0)} of the model's "
-            f"{loaded.context_length} tokens"
+            f"surfaces: {short}"
         )
     )
     return best
-
-
-def _clear_of(candidate: Candidate, left_out: Sequence[Cell]) -> Candidate:
-    """The candidate, failed when it overlaps a cell of the input the prompt left out."""
-    from csgpt.cad.checks import check_cells
-    from csgpt.csg.aligned import Box, axis_box
-
-    if not candidate.passed or candidate.script is None or not left_out:
-        return candidate
-    new = candidate.script.cells
-
-    def apart(a: Box, b: Box) -> bool:
-        return any(a_hi <= b_lo or b_hi <= a_lo for (a_lo, a_hi), (b_lo, b_hi) in zip(a, b))
-
-    boxes = [axis_box(c) for c in new]
-    near = [c for c in left_out if not all(apart(axis_box(c), b) for b in boxes)]
-    if not near:
-        return candidate
-    report = check_cells([*near, *new], contacts=False)
-    hits = {i for i, j in report.overlaps if i < len(near) <= j}
-    if not hits:
-        return candidate
-    verdict = candidate.verdict
-    problem = f"it overlaps {len(hits)} of the input's cells that the prompt left out"
-    checks = {**verdict.checks, "overlap_free": False}
-    return replace(candidate, verdict=replace(verdict, checks=checks, problems=(*verdict.problems, problem)))
 
 
 def _search(search: _Search) -> Completion:
@@ -418,8 +418,7 @@ def _search(search: _Search) -> Completion:
     timed_out = deadline.expired
     say(Progress("checking the candidates", seconds_left=deadline.left, time_limit=deadline.seconds))
     checking = time.perf_counter()
-    candidates = _check_candidates(samples, prompt.script, prompt.reuse, deadline)
-    candidates = [_clear_of(c, prompt.left_out) for c in candidates]
+    candidates = _check_candidates(samples, prompt, deadline)
     timings = {"sampling": checking - start, "checks": time.perf_counter() - checking}
     if scores is not None:
         candidates = [_with_following(c, scores) for c in candidates]
@@ -432,7 +431,12 @@ def _search(search: _Search) -> Completion:
         tuple(candidates),
         best,
         time.perf_counter() - start,
-        {"model": str(search.loaded.folder), **decoding.to_dict(), "constrained": search.constrained},
+        {
+            "model": str(search.loaded.folder),
+            **decoding.to_dict(),
+            "constrained": search.constrained,
+            "on_faces": prompt.on_faces,
+        },
         timings,
         timed_out,
         prompt.whole,
@@ -513,6 +517,8 @@ def _sample(search: _Search, deadline: Deadline, scores: _TextScores | None) -> 
             redraws=decoding.redraws,
             progress=say,
             unbeaten=_unbeaten(scores),
+            closed=prompt.closed,
+            part=None if prompt.whole is None else prompt.whole.cells,
             **common,
         )
         return [(g.sample, None if g.whole else g.gave_up, g.redraws, g.unjudged, g.cut_short) for g in grown]
@@ -528,9 +534,7 @@ def _sample(search: _Search, deadline: Deadline, scores: _TextScores | None) -> 
     ]
 
 
-def _check_candidates(
-    samples: Sequence[_Sampled], context: Script, reuse: tuple[Surface, ...], deadline: Deadline
-) -> list[Candidate]:
+def _check_candidates(samples: Sequence[_Sampled], prompt: _Prompt, deadline: Deadline) -> list[Candidate]:
     """Check the candidates, the whole ones first and the most likely of those first.
 
     Past the deadline, once one has passed, the others are left unchecked (they fail, saying so):
@@ -543,7 +547,7 @@ def _check_candidates(
         if deadline.expired and any(v.passed for v in verdicts.values()) and stopped is None:
             verdicts[i] = Verdict(None, {"parses": False}, ("not checked: the time limit was reached",))
         else:
-            verdicts[i] = _judged(sample.text, context, reuse, stopped)
+            verdicts[i] = _judged(sample.text, prompt, stopped)
     return [
         Candidate(s.text, s.log_prob, s.tokens, verdicts[i], drawn_again, unjudged, cut_short)
         for i, (s, _, drawn_again, unjudged, cut_short) in enumerate(samples)

@@ -9,7 +9,7 @@ may still write keeps the model's own probabilities.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from typing import Any
 
 from csgpt.complete.verdict import cell_fault
@@ -43,7 +43,8 @@ class ReferenceGuard:
 
     Where a cell line stands at a reference (``+S`` or ``-S`` and the digits so far), it forbids
     the digits that lead only to half-spaces that may not follow (see :func:`_cuts`: written
-    already, emptying the cell's bounding box, or a plane that cuts nothing; and those after
+    already, emptying the cell's bounding box, or a plane that cuts nothing; ``closed``, the
+    input's side of the faces the completion is built on; and those after
     which the cell is lost for what its box shows, see :meth:`_may_become_sound`), and ending
     the reference there when its half-space may not; and, looking one reference ahead, the sign
     tokens after which no half-space may follow. Where the cell could close, it forbids closing
@@ -62,8 +63,10 @@ class ReferenceGuard:
         context: Script,
         prefixes: Sequence[str],
         before: Sequence[tuple[Cell, ...]],
+        closed: Collection[Halfspace] = frozenset(),
     ) -> None:
         self.tokens, self.context, self.prefixes, self.before = tokens, context, prefixes, before
+        self.closed = frozenset(closed)
         self._names: dict[tuple[int, str], dict[str, Surface]] = {}
         self._live: dict[tuple[int, str, str, str], set[str]] = {}  # (row, head, refs, sign): see _live_after
         self._boxes: dict[int, list[tuple[Box, bool]] | None] = {}  # by row: see _before_boxes
@@ -108,8 +111,8 @@ class ReferenceGuard:
     ) -> set[str]:
         """The surface numbers whose half-space on the side ``sign`` may follow ``written``.
 
-        It must cut (see :func:`_cuts`) and leave a cell that may still become sound (see
-        :meth:`_may_become_sound`).
+        It must not be closed, must cut (see :func:`_cuts`) and must leave a cell that may still
+        become sound (see :meth:`_may_become_sound`).
         """
         key = (row, head, refs, sign)
         if key not in self._live:
@@ -119,7 +122,7 @@ class ReferenceGuard:
             live = set()
             for n, s in names.items():
                 new = Halfspace(s, sense)
-                if new in written or -new in written:
+                if new in written or -new in written or new in self.closed:
                     continue
                 after = (*written, new)
                 box = _box(after)

@@ -10,7 +10,7 @@ rewrite changes past reading (a radius rounded to zero) is refused by its name i
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from pathlib import Path
 from types import MappingProxyType
 
@@ -18,7 +18,8 @@ from csgpt.cad.checks import check_cells
 from csgpt.convert.isolated import convert_isolated
 from csgpt.csg import tolerances
 from csgpt.csg.aligned import bounding_box
-from csgpt.csg.cells import Cell
+from csgpt.csg.cells import Cell, Halfspace
+from csgpt.csg.shapes import box
 from csgpt.csg.surfaces import AxisPlane, Surface
 from csgpt.dataset.canonical import at_origin
 from csgpt.errors import CsgptError, ScriptError, abridged
@@ -31,6 +32,7 @@ __all__ = [
     "STEP_SUFFIXES",
     "cells_around",
     "check_input",
+    "face_envelope",
     "first_cells",
     "outer_faces",
     "prompted_input",
@@ -144,6 +146,37 @@ def cells_around(script: Script, reuse: Sequence[Surface], count: int, what: str
             seen.add(j)
             heapq.heappush(queue, (j not in seeds, depth + 1, j))
     return _subset(script, kept)
+
+
+def face_envelope(script: Script, reuse: Sequence[Surface], closed: Collection[Halfspace]) -> Script | None:
+    """One cell: the box of the input's cells that lie under the faces to build on, those faces its sides.
+
+    The cells under a face are those that take its ``closed`` half-space (the input's side, see
+    :func:`csgpt.script.reuse.input_sides`); the box reaches through the whole part away from
+    each face (from a top face down to the part's bottom). None unless every reuse surface is
+    a plane with a closed side, lying on a side of that box: a face inside the part, or a
+    cylinder, has no box of its own to stand for the part.
+    """
+    shut = set(closed)
+    under = [c for c in script.cells if shut & set(c.halfspaces)]
+    if not under or not all(isinstance(s, AxisPlane) and any(h.surface == s for h in shut) for s in reuse):
+        return None
+    lo, hi = bounding_box(under)
+    part_lo, part_hi = bounding_box(script.cells)
+    for h in shut:  # through the whole part, down from a top face: not a slab to fill below
+        if isinstance(h.surface, AxisPlane):
+            axis = h.surface.axis
+            if h.sense < 0:
+                lo[axis] = part_lo[axis]
+            else:
+                hi[axis] = part_hi[axis]
+    if any(b - a <= tolerances.LENGTH for a, b in zip(lo, hi)):
+        return None
+    envelope = box(tuple(lo), tuple(hi))
+    sides = {h.surface for h in envelope.halfspaces}
+    if not all(s in sides for s in reuse):
+        return None
+    return Script((envelope,), tuple(reuse), script.text, MappingProxyType({}))
 
 
 def reuse_surfaces(script: Script, names: Sequence[str] | None) -> tuple[Surface, ...]:

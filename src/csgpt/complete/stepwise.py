@@ -4,7 +4,9 @@ The paper samples whole completions and keeps those that pass the checks; with a
 most candidates fail for one bad cell. Here every candidate is grown one step at a time (the
 surfaces it defines and the cell that follows them): the step's cell must be bounded and
 non-empty, clear of every cell before it and touching one of them (as every cell of a
-training ordering touches one placed before it, see :mod:`csgpt.dataset.orderings`). A guard
+training ordering touches one placed before it, see :mod:`csgpt.dataset.orderings`), and off
+the input's side of the faces it is built on, when it is built on them. The cells before it are
+the whole input's, when the prompt showed only some of them or a box around them. A guard
 steers the cell line as it is written (:mod:`csgpt.complete.guard`). A step that fails is drawn again from
 where the candidate stood; a candidate may not end while it leaves a reuse surface unused. A
 candidate whose steps fail :data:`STUCK` times in a row ends there when it may (the end marker
@@ -32,7 +34,7 @@ The search has a time limit (:class:`~csgpt.complete.budget.Deadline`), and spen
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass, field
 from functools import partial
 
@@ -40,13 +42,13 @@ from csgpt.complete.budget import Deadline, Progress, ProgressCallback
 from csgpt.complete.guard import CellTokens, ReferenceGuard
 from csgpt.complete.model import LoadedModel
 from csgpt.complete.sampling import FREE, NOT_YET, NOW, Sample, sample_completions
-from csgpt.complete.verdict import cell_fault
-from csgpt.csg.cells import Cell
+from csgpt.complete.verdict import cell_fault, side_problem
+from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import Surface
 from csgpt.errors import CsgptError, ScriptError
 from csgpt.script import Script, read_completion
 from csgpt.script.lines import ends_with_cell
-from csgpt.script.reuse import unused_surfaces
+from csgpt.script.reuse import off_side, unused_surfaces
 
 __all__ = ["Grown", "grow_candidates"]
 
@@ -164,8 +166,15 @@ class StepProblem:
     unjudged: bool = False
 
 
-def _step_problem(text: str, context: Script) -> tuple[StepProblem | None, Script | None]:
+def _step_problem(
+    text: str, context: Script, closed: Collection[Halfspace] = frozenset(), part: Sequence[Cell] | None = None
+) -> tuple[StepProblem | None, Script | None]:
     """Why the last cell of ``text`` (a completion of ``context`` ending with a cell line) is unsound, or None.
+
+    The cell follows ``part``'s cells (None: the context's) and the completion's cells before it.
+
+    It is unsound too when it takes a ``closed`` half-space (the guard forbids them as it is
+    written; a cell the guard could not read is caught here).
 
     A cell the checks fail on (a :class:`~csgpt.errors.GeometryError` of the CAD kernel) is a
     problem of that cell, not of the run.
@@ -177,7 +186,10 @@ def _step_problem(text: str, context: Script) -> tuple[StepProblem | None, Scrip
     again = _defined_again(script, context)
     if again:
         return StepProblem(f"it defines {again}"), script
-    *before, cell = context.cells + script.cells
+    *before, cell = (context.cells if part is None else tuple(part)) + script.cells
+    beside = off_side([cell], closed)
+    if beside:
+        return StepProblem(f"it is built beside the faces: {side_problem(beside, context, len(before))}"), script
     try:
         fault = cell_fault(cell, before)
     except CsgptError as e:
@@ -215,6 +227,8 @@ def grow_candidates(
     deadline: Deadline | None = None,
     progress: ProgressCallback | None = None,
     unbeaten: Callable[[tuple[Cell, ...]], bool] | None = None,
+    closed: Collection[Halfspace] = frozenset(),
+    part: Sequence[Cell] | None = None,
 ) -> list[Grown]:
     """Grow ``num`` candidates (one, greedy, at temperature 0) cell by cell, until each ends or stops, or time is up.
 
@@ -235,9 +249,14 @@ def grow_candidates(
         unbeaten: whether an ended candidate with these cells could be beaten only by a likelier
             one (None: every ended candidate; the most likely that passes is the answer). Once one
             such has ended, the candidates already less likely stop: none of them could be chosen.
+        closed: the half-spaces no cell may take (the input's side of the faces the completion is
+            built on, see :func:`csgpt.script.reuse.input_sides`); the guard forbids them.
+        part: the input's cells each cell is checked against, when the prompt showed only some
+            of them or a box around them (see :func:`csgpt.complete.complete`); None: ``context``'s.
     """
     say = progress or (lambda _: None)
     tokens = CellTokens(loaded.tokenizer)
+    base = context.cells if part is None else tuple(part)
     rows = [Grown(Sample((), (), (), 0.0, False)) for _ in range(1 if temperature == 0 else num)]
     round = 0
     unbeatable: dict[int, bool] = {}  # by id(row), decided once a row has ended
@@ -264,7 +283,7 @@ def grow_candidates(
             break
         report(f"round {round + 1}")
         guard = ReferenceGuard(
-            tokens, context, [r.sample.text for r in growing], [context.cells + r.cells for r in growing]
+            tokens, context, [r.sample.text for r in growing], [base + r.cells for r in growing], closed
         )
         samples = sample_completions(
             loaded,
@@ -298,7 +317,7 @@ def grow_candidates(
             elif not ends_with_cell(sample.text) or len(sample.ids) == len(row.sample.ids):
                 row.stop("it did not end within the token limit", sample)
             else:
-                problem, script = _step_problem(sample.text, context)
+                problem, script = _step_problem(sample.text, context, closed, base)
                 if problem is None and script is not None:
                     row.accept(sample, script.cells)
                 else:

@@ -2,23 +2,24 @@
 
 A candidate passes when it parses as a completion of the input, every cell of it is bounded and
 non-empty, no cell of it overlaps another cell of the part, every cell of it is joined (through
-contacts of positive area) to the input, and it uses every surface of the reuse line.
+contacts of positive area) to the input, and it uses every surface of the reuse line (from the
+side away from the input, when it is to be built on those faces: :func:`csgpt.script.reuse.input_sides`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from csgpt.csg import tolerances
-from csgpt.csg.cells import Cell
+from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import Surface
 from csgpt.errors import CsgptError, ScriptError
 from csgpt.script import Script, read_completion
-from csgpt.script.reuse import unused_surfaces
+from csgpt.script.reuse import off_side, unused_surfaces
 
-__all__ = ["CHECKS", "CellFault", "FaultKind", "Verdict", "cell_fault", "judge"]
+__all__ = ["CHECKS", "CellFault", "FaultKind", "Verdict", "cell_fault", "judge", "near_cells", "side_problem"]
 
 CHECKS = ("parses", "cells_valid", "overlap_free", "connected", "reuse_used")
 """What a candidate is checked for, in the order the checks run."""
@@ -47,7 +48,14 @@ def _names(script: Script) -> dict[Surface, str]:
     return {s: n for n, s in script.names.items()}
 
 
-def judge(text: str, context: Script, reuse: Sequence[Surface], finished: bool = True) -> Verdict:
+def judge(
+    text: str,
+    context: Script,
+    reuse: Sequence[Surface],
+    finished: bool = True,
+    closed: Collection[Halfspace] = frozenset(),
+    part: Sequence[Cell] | None = None,
+) -> Verdict:
     """Check one candidate completion of ``context``.
 
     Args:
@@ -55,6 +63,10 @@ def judge(text: str, context: Script, reuse: Sequence[Surface], finished: bool =
         context: the input part, as read (its ``names`` are the names the prompt used).
         reuse: the surfaces the completion must use.
         finished: whether the model ended it (False: it ran into the token limit).
+        closed: the half-spaces no cell of it may take (the input's side of the faces it is
+            built on, see :func:`csgpt.script.reuse.input_sides`).
+        part: the input's cells it is checked against when the prompt showed only some of them
+            (or a box around them); None: ``context``'s. Only those near it are checked.
     """
     from csgpt.cad.checks import check_cells  # the core, or the CAD kernel for general planes
 
@@ -66,13 +78,20 @@ def judge(text: str, context: Script, reuse: Sequence[Surface], finished: bool =
         return Verdict(None, {"parses": False}, (f"it does not parse: {e.reason} (line {e.line})",))
     checks: dict[str, Any] = {"parses": True}
     problems = []
-    n = len(context.cells)
+    whole = context.cells if part is None else tuple(part)
+    shown = list(range(len(whole))) if part is None else near_cells(whole, script.cells)
+    n = len(shown)
+    number = [*shown, *range(len(whole), len(whole) + len(script.cells))]  # each checked cell's index in the part
+
+    def named(i: int) -> str:
+        return f"C{number[i] + 1}"
+
     try:
-        report = check_cells(context.cells + script.cells)
+        report = check_cells(tuple(whole[i] for i in shown) + script.cells)
     except CsgptError as e:
         return Verdict(script, {**checks, "cells_valid": False}, (f"its cells cannot be checked: {e}",))
     bad = [
-        f"C{n + i + 1}"
+        named(n + i)
         for i in range(len(script.cells))
         if not report.bounded[n + i] or report.volumes[n + i] <= tolerances.VOLUME
     ]
@@ -83,16 +102,49 @@ def judge(text: str, context: Script, reuse: Sequence[Surface], finished: bool =
     checks["overlap_free"] = not overlaps
     if overlaps:
         (i, j), v = overlaps[0], report.overlaps[overlaps[0]]
-        problems.append(f"{len(overlaps)} overlapping pairs, e.g. C{i + 1} and C{j + 1} share {v:.4g} mm^3")
-    loose = sorted(f"C{i + 1}" for group in report.components if min(group) >= n for i in group)
+        problems.append(f"{len(overlaps)} overlapping pairs, e.g. {named(i)} and {named(j)} share {v:.4g} mm^3")
+    loose = sorted(named(i) for group in report.components if min(group) >= n for i in group)
     checks["connected"] = not loose
     if loose:
         problems.append(f"cells {', '.join(loose)} do not touch the input")
     unused = [_names(context).get(s, "?") for s in unused_surfaces(script.cells, reuse)]
-    checks["reuse_used"] = not unused
+    beside = off_side(script.cells, closed)
+    checks["reuse_used"] = not unused and not beside
     if unused:
         problems.append(f"it does not use {', '.join(unused)} of the reuse line")
+    if beside:
+        problems.append(f"it is built beside the faces, not on them: {side_problem(beside, context, len(whole))}")
     return Verdict(script, checks, tuple(problems))
+
+
+def near_cells(cells: Sequence[Cell], new: Sequence[Cell]) -> list[int]:
+    """The indices of the ``cells`` whose boxes meet the box of a ``new`` cell: the only ones it
+    could overlap or touch (a box of planes and inside cylinders holds its cell, see
+    :func:`csgpt.csg.aligned.axis_box`)."""
+    from csgpt.csg.aligned import axis_box
+
+    boxes = [axis_box(c) for c in new]
+
+    def meets(cell: Cell) -> bool:
+        box = axis_box(cell)
+        return any(
+            all(
+                lo <= b_hi + tolerances.LENGTH and b_lo <= hi + tolerances.LENGTH
+                for (lo, hi), (b_lo, b_hi) in zip(box, b)
+            )
+            for b in boxes
+        )
+
+    return [i for i, c in enumerate(cells) if meets(c)]
+
+
+def side_problem(beside: Sequence[tuple[int, Halfspace]], context: Script, first: int) -> str:
+    """Which cells take the input's side of which reuse surface (``first``: the first cell's number less one)."""
+    names = _names(context)
+    sign = {1: "+", -1: "-"}
+    return ", ".join(
+        f"C{first + i + 1} takes {sign[h.sense]}{names.get(h.surface, '?')}, the input's side" for i, h in beside
+    )
 
 
 FaultKind = Literal["unbounded", "empty", "overlap", "apart"]

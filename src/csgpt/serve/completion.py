@@ -170,7 +170,14 @@ class Completer:
 
         say = progress_reporter(report)
         result = _api().complete(
-            script, reuse=list(reuse), text=text, model=self._model_for(text), config=settings, progress=say, fit=True
+            script,
+            reuse=list(reuse),
+            text=text,
+            model=self._model_for(text),
+            config=settings,
+            progress=say,
+            fit=True,
+            on_faces=True,
         )
         self._used = True
         # read from input_script by the completion, its names the script's; the whole part if cut to fit

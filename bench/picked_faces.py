@@ -1,0 +1,140 @@
+"""Complete parts at their top face, as a designer picks it, and measure whether the answer is on it.
+
+    python bench/picked_faces.py [--real N] [--seeds 1] [--time-limit 60] [--model DIR] [--json FILE]
+
+The inputs are the plain ones of examples/simple/ and, where ../shared/data is present, the first
+N real parts of each of its folders of aligned parts (STEP, converted once). Each is completed at
+the first of its outer faces (:func:`csgpt.complete.inputs.outer_faces`: its top face) with the
+CLI's settings (cut to fit), once with the completion built on the face (``on_faces``) and once
+without, for each seed. For each run it reports whether a candidate passed, the seconds, and
+how much of the completion's volume lies on the far side of the face from the input: the share
+a designer means by "on the top face" (1.0: all of it above). Run it alone: another job on the
+cores makes the seconds meaningless.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+from csgpt.annotate.describe import describe
+from csgpt.complete import DecodingConfig, complete, load_model
+from csgpt.complete.inputs import outer_faces, read_input
+from csgpt.csg.cells import Cell
+from csgpt.csg.volume import cell_volume
+from csgpt.script import Script
+from csgpt.script.reuse import input_sides
+
+ROOT = Path(__file__).resolve().parents[1]
+SIMPLE = sorted((ROOT / "examples" / "simple").glob("*.py"))
+REAL = ROOT.parent / "shared" / "data"
+REAL_FOLDERS = ("abc-aligned-large", "mfcad-aligned")
+
+
+def inputs(real: int) -> list[tuple[str, Script]]:
+    """The plain inputs, then the first ``real`` parts of each real folder that convert."""
+    found = [(p.stem, read_input(p)) for p in SIMPLE]
+    if real and not REAL.is_dir():
+        print(f"{REAL} is absent: only the plain inputs", file=sys.stderr)
+        return found
+    for folder in REAL_FOLDERS:
+        taken = 0
+        for path in sorted((REAL / folder).glob("*.step")):
+            if taken == real:
+                break
+            try:
+                found.append((f"{folder}/{path.stem}", read_input(path)))
+                taken += 1
+            except Exception as e:  # a part GEOUNED cannot convert is not this benchmark's subject
+                print(f"{path.name}: skipped, {e}", file=sys.stderr)
+    return found
+
+
+def share_beyond(result) -> float | None:
+    """The share of the completion's volume on the far side of its reuse surfaces from the input.
+
+    None when a cell is one the exact volume does not read (a tilted plane).
+    """
+    sides = input_sides(result.part_input_cells, result.reuse)
+    cells = result.cells
+    if not sides or not all(c.core_supported for c in cells):
+        return None
+    total = sum(cell_volume(c) for c in cells)
+    beyond = sum(cell_volume(c & Cell(tuple(-h for h in sides))) for c in cells)
+    return beyond / total if total > 0 else None
+
+
+def run(parts: list[tuple[str, Script]], model: str | None, seeds: int, time_limit: float) -> list[dict]:
+    loaded = load_model(model) if model else None
+    rows = []
+    for name, script in parts:
+        faces = outer_faces(script)
+        if not faces:
+            print(f"{name}: no outer face, skipped")
+            continue
+        face, side, where = faces[0]
+        for on_faces in (False, True):
+            for seed in range(seeds):
+                start = time.perf_counter()
+                result = complete(
+                    script, reuse=[face], model=loaded, seed=seed, time_limit=time_limit, fit=True, on_faces=on_faces
+                )
+                row = {
+                    "part": name,
+                    "face": f"{face} {side} ({where})",
+                    "on_faces": on_faces,
+                    "seed": seed,
+                    "passed": result.best is not None,
+                    "seconds": round(time.perf_counter() - start, 2),
+                    "beyond": None,
+                    "note": "",
+                }
+                if result.best is not None:
+                    beyond = share_beyond(result)
+                    row["beyond"] = None if beyond is None else round(beyond, 3)
+                    row["note"] = describe(result.input.cells, result.cells)
+                rows.append(row)
+                print(
+                    f"{name} at {row['face']}, on_faces={on_faces}, seed {seed}: passed={row['passed']} "
+                    f"{row['seconds']} s, beyond {row['beyond']}: {row['note']}",
+                    flush=True,
+                )
+    return rows
+
+
+def summary(rows: list[dict]) -> None:
+    print("| built on the face | runs | passed | on the face (share beyond >= 0.5) | seconds median / max |")
+    print("|---|---|---|---|---|")
+    for on_faces in (False, True):
+        mine = [r for r in rows if r["on_faces"] is on_faces]
+        if not mine:
+            continue
+        passed = [r for r in mine if r["passed"]]
+        on = [r for r in passed if r["beyond"] is not None and r["beyond"] >= 0.5]
+        seconds = [r["seconds"] for r in mine]
+        print(
+            f"| {'yes' if on_faces else 'no'} | {len(mine)} | {len(passed)} | {len(on)} | "
+            f"{statistics.median(seconds):.1f} / {max(seconds):.1f} |"
+        )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--real", type=int, default=5, help="real parts of each folder of ../shared/data (0: none)")
+    parser.add_argument("--seeds", type=int, default=1)
+    parser.add_argument("--time-limit", type=float, default=DecodingConfig().time_limit)
+    parser.add_argument("--model", help="a model folder (default: the shipped no-text model)")
+    parser.add_argument("--json", type=Path, help="write every run here too")
+    args = parser.parse_args()
+    rows = run(inputs(args.real), args.model, args.seeds, args.time_limit)
+    summary(rows)
+    if args.json:
+        args.json.write_text(json.dumps(rows, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
