@@ -54,12 +54,10 @@ def inputs(real: int) -> list[tuple[str, Script]]:
     return found
 
 
-def share_beyond(result) -> float | None:
-    """The share of the completion's volume on the far side of its reuse surfaces from the input.
-
-    None when a cell is one the exact volume does not read (a tilted plane).
-    """
-    sides = input_sides(result.part_input_cells, result.reuse)
+def share_beyond(result, face) -> float | None:
+    """The share of the completion's volume on the far side of the face (a surface of the input as
+    given) from the input; None when a cell is one the exact volume does not read (a tilted plane)."""
+    sides = input_sides(result.part_input_cells, (face,))
     cells = result.cells
     if not sides or not all(c.core_supported for c in cells):
         return None
@@ -94,9 +92,9 @@ def run(parts: list[tuple[str, Script]], model: str | None, seeds: int, time_lim
                     "note": "",
                 }
                 if result.best is not None:
-                    beyond = share_beyond(result)
+                    beyond = share_beyond(result, script.names[face])
                     row["beyond"] = None if beyond is None else round(beyond, 3)
-                    row["note"] = describe(result.input.cells, result.cells)
+                    row["note"] = describe(result.part_input_cells, result.cells)
                 rows.append(row)
                 print(
                     f"{name} at {row['face']}, on_faces={on_faces}, seed {seed}: passed={row['passed']} "

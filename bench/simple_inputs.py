@@ -36,7 +36,7 @@ def run(inputs: list[Path], model: str | None, seeds: int, time_limit: float, ou
             result = complete(path, model=loaded, seed=seed, time_limit=time_limit)
             seconds.append(time.perf_counter() - start)
             if result.best is not None:
-                notes.append(describe(result.input.cells, result.cells))
+                notes.append(describe(result.part_input_cells, result.cells))
                 write_outputs(result, out / f"{path.stem}-{seed}", step=False)
         results[path.stem] = {
             "passed": len(notes),

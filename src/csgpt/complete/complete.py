@@ -26,6 +26,7 @@ from typing import Any
 
 from csgpt.annotate.following import read_text, text_following_cells
 from csgpt.complete.budget import Deadline, Progress, ProgressCallback
+from csgpt.complete.frame import Frame, face_frame
 from csgpt.complete.grammar import GrammarLimits
 from csgpt.complete.inputs import (
     STEP_SUFFIXES,
@@ -121,6 +122,8 @@ class Completion:
         whole_input: the input as given when only the cells around the reuse surfaces, or the
             box of those under the faces built on, were prompted (``fit``: the whole was too
             long for the model), else None.
+        frame: the frame the box was prompted in (:mod:`csgpt.complete.frame`), or None; the
+            candidates are in it, :attr:`cells` mapped back.
     """
 
     input: Script
@@ -134,6 +137,7 @@ class Completion:
     timings: dict[str, float] = field(default_factory=dict)
     timed_out: bool = False
     whole_input: Script | None = None
+    frame: Frame | None = None
 
     @property
     def part_input_cells(self) -> tuple[Cell, ...]:
@@ -171,8 +175,9 @@ class Completion:
 
     @property
     def cells(self) -> tuple[Cell, ...]:
-        """The best completion's cells."""
-        return self._best().verdict.script.cells  # type: ignore[union-attr]
+        """The best completion's cells, where the part is (mapped back from the frame it was prompted in)."""
+        cells = self._best().verdict.script.cells  # type: ignore[union-attr]
+        return cells if self.frame is None else self.frame.back(cells)
 
     @property
     def checks(self) -> dict[str, bool]:
@@ -229,8 +234,7 @@ def _judged(text: str, prompt: _Prompt, stopped: str | None) -> Verdict:
     """The checks' verdict on a candidate; one that stopped unfinished fails to parse, saying why it stopped."""
     if stopped is not None:
         return Verdict(None, {"parses": False}, (f"it stopped unfinished: {stopped}",))
-    part = None if prompt.whole is None else prompt.whole.cells
-    return judge(text, prompt.script, prompt.reuse, closed=prompt.closed, part=part)
+    return judge(text, prompt.script, prompt.reuse, closed=prompt.closed, part=prompt.part)
 
 
 def complete(
@@ -308,8 +312,10 @@ class _Prompt:
         reuse: the surfaces the completion must use.
         text: the text of the prompt, if any.
         whole: the whole input when ``script`` is only the cells around the reuse surfaces, or
-            the box of those under the faces built on (see :func:`_fitted`), else None. A
-            candidate is checked against its cells.
+            the box of those under the faces built on (see :func:`_fitted`), else None.
+        part: then, the cells a candidate is checked against: the whole input's, in the frame
+            of the prompt.
+        frame: the frame the box is prompted in (:mod:`csgpt.complete.frame`), or None.
         on_faces: whether the completion is built on the reuse surfaces as faces (see :func:`complete`).
         closed: then, the half-spaces no cell of the completion may take.
     """
@@ -319,6 +325,8 @@ class _Prompt:
     reuse: tuple[Surface, ...]
     text: str | None
     whole: Script | None = None
+    part: tuple[Cell, ...] | None = None
+    frame: Frame | None = None
     on_faces: bool = False
     closed: frozenset[Halfspace] = frozenset()
 
@@ -381,11 +389,21 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
 
     def shown(part: Script) -> _Prompt:
         script, input_script = prompted_input(part, part.reuse, "<input>")
-        return replace(prompt, script=script, input_script=input_script, reuse=tuple(script.reuse), whole=whole)
+        return replace(
+            prompt, script=script, input_script=input_script, reuse=tuple(script.reuse), whole=whole, part=whole.cells
+        )
 
     envelope = face_envelope(whole, prompt.reuse, prompt.closed) if prompt.closed else None
-    if envelope is not None and room(boxed := shown(envelope)) >= FIT_ROOM:
-        say(Progress(f"prompting the box of the input's cells under the faces to build on: {short}"))
+    if envelope is not None and room(boxed := _in_frame(prompt, envelope)) >= FIT_ROOM:
+        scale = boxed.frame.scale if boxed.frame else 1.0
+        face = {s: n for n, s in prompt.script.names.items()}.get(prompt.reuse[0], "the first face")
+        scaled = f" and scaled by {scale:g}" if scale != 1 else ""
+        say(
+            Progress(
+                f"prompting the box of the input's cells under the faces to build on, turned so that {face} is "
+                f"its top{scaled}: {short}"
+            )
+        )
         return boxed
 
     best, lo, hi = None, 1, len(whole.cells) - 1
@@ -405,6 +423,28 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
         )
     )
     return best
+
+
+def _in_frame(prompt: _Prompt, envelope: Script) -> _Prompt:
+    """The prompt of the box that stands for the input, in the frame of the first face to build on
+    (:func:`~csgpt.complete.frame.face_frame`); checked against the whole input in that frame."""
+    (box,) = envelope.cells
+    face = next(h for h in prompt.closed if h.surface == prompt.reuse[0])
+    frame = face_frame(box, face, prompt.script.cells)
+    (turned,) = frame.into(envelope.cells)
+    images = {h.surface: image.surface for h, image in zip(box.halfspaces, turned.halfspaces)}
+    reuse = tuple(images[s] for s in prompt.reuse)
+    script, input_script = prompted_input(Script((turned,), reuse), reuse, "<input>")
+    return replace(
+        prompt,
+        script=script,
+        input_script=input_script,
+        reuse=tuple(script.reuse),
+        whole=prompt.script,
+        part=frame.inside,
+        frame=frame,
+        closed=input_sides(frame.inside, tuple(script.reuse)),
+    )
 
 
 def _search(search: _Search) -> Completion:
@@ -440,6 +480,7 @@ def _search(search: _Search) -> Completion:
         timings,
         timed_out,
         prompt.whole,
+        prompt.frame,
     )
 
 
@@ -518,7 +559,7 @@ def _sample(search: _Search, deadline: Deadline, scores: _TextScores | None) -> 
             progress=say,
             unbeaten=_unbeaten(scores),
             closed=prompt.closed,
-            part=None if prompt.whole is None else prompt.whole.cells,
+            part=prompt.part,
             **common,
         )
         return [(g.sample, None if g.whole else g.gave_up, g.redraws, g.unjudged, g.cut_short) for g in grown]

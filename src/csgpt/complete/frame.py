@@ -1,0 +1,113 @@
+"""The model's frame: a prompt turned so that the face to build on is its top, scaled and moved to the origin.
+
+The model was trained on parts at the origin, most of them 20 to 100 mm across and built on
+from above. A part a user brings is built on at any face, and may be 10 mm across (MFCAD's
+blocks) or 300: under a bottom face the model would have to write coordinates below zero, which
+no training part has, and on a 10 mm block it writes a plate 60 mm high. So the box that stands
+for a part too long to prompt (:func:`csgpt.complete.inputs.face_envelope`) is prompted in a
+frame of its own: the face's outward normal turned to +z, the box scaled by a power of two to
+about :data:`SIZE` across, and moved to the origin. The candidates are checked there against the
+whole part in the same frame, and the answer is mapped back: the part's own surfaces to
+themselves exactly, new ones through the inverse map. In the frame the planes are rounded as
+the script format writes them (6 decimals), so that the prompt, written and read again, is the frame's box
+to the last bit (the move after scaling may change a last bit).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from csgpt.csg.aligned import bounding_box
+from csgpt.csg.cells import Cell, Halfspace
+from csgpt.csg.surfaces import AxisPlane, other_axes
+from csgpt.csg.transform import Symmetry, map_cells
+from csgpt.script.writer import DECIMALS, canonical_surface
+
+__all__ = ["SIZE", "Frame", "face_frame"]
+
+SIZE = 40.0
+"""The longest side, in mm, that a box is scaled to in the frame (to within a factor of 1.4): the
+plain box of examples/simple/ is 40 mm long, and the synthetic families' parts 20 to 100."""
+MOST_DOUBLINGS = 5
+"""The frame scales by at most 2**5 either way."""
+
+
+@dataclass(frozen=True)
+class Frame:
+    """``p -> scale * symmetry(p) + shift`` (:func:`csgpt.csg.transform.map_cells`), for one part.
+
+    Attributes:
+        symmetry: the axis permutation and signs.
+        scale: a power of two.
+        shift: the move after scaling.
+        part: the part's cells, as given.
+        inside: the same cells in the frame.
+    """
+
+    symmetry: Symmetry
+    scale: float
+    shift: tuple[float, float, float]
+    part: tuple[Cell, ...]
+    inside: tuple[Cell, ...] = field(init=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "inside", self.into(self.part))
+
+    def into(self, cells: Sequence[Cell]) -> tuple[Cell, ...]:
+        """The cells in the frame, their planes as the script format writes them (see the module's docstring)."""
+        mapped = map_cells(cells, self.symmetry, self.shift, self.scale)
+        return tuple(Cell(tuple(_rounded(h) for h in c.halfspaces)) for c in mapped)
+
+    def back(self, cells: Sequence[Cell]) -> tuple[Cell, ...]:
+        """Cells of the frame, mapped back: a half-space of the part's to that half-space, others by the inverse map."""
+        known: dict[Halfspace, Halfspace] = {}
+        for cell, image in zip(self.part, self.inside):
+            for h, h_image in zip(cell.halfspaces, image.halfspaces):
+                known[h_image], known[-h_image] = h, -h
+        perm, signs = self.symmetry
+        inverse_perm, inverse_signs = [0, 0, 0], [1, 1, 1]
+        for axis in range(3):
+            inverse_perm[perm[axis]], inverse_signs[perm[axis]] = axis, signs[axis]
+        inverse: Symmetry = (tuple(inverse_perm), tuple(inverse_signs))  # type: ignore[assignment]
+        back_shift = [-signs[i] * self.shift[perm[i]] / self.scale for i in range(3)]
+        out = []
+        for cell in cells:
+            halfspaces = []
+            for h in cell.halfspaces:
+                if h in known:
+                    halfspaces.append(known[h])
+                else:
+                    (mapped,) = map_cells([Cell((h,))], inverse, back_shift, 1 / self.scale)
+                    halfspaces.append(mapped.halfspaces[0])
+            out.append(Cell(tuple(halfspaces)))
+        return tuple(out)
+
+
+def _rounded(h: Halfspace) -> Halfspace:
+    """The half-space with its plane as the script format writes it (a cylinder as it is: no prompt holds one)."""
+    if isinstance(h.surface, AxisPlane):
+        return Halfspace(type(h.surface)(round(h.surface.offset, DECIMALS) + 0.0), h.sense)  # + 0.0: no -0.0
+    surface, flip = canonical_surface(h.surface)
+    return Halfspace(surface, 1 if h.sense * flip > 0 else -1)
+
+
+def face_frame(box: Cell, face: Halfspace, part: Sequence[Cell]) -> Frame:
+    """The frame in which ``face`` (a side plane of ``box``, its half-space on the box's side) is
+    the top of the box, the box is about :data:`SIZE` across and starts at the origin."""
+    assert isinstance(face.surface, AxisPlane)
+    up = face.surface.axis
+    u, v = other_axes(up)
+    perm = [0, 0, 0]
+    perm[u], perm[v], perm[up] = 0, 1, 2
+    signs = [1, 1, 1]
+    signs[up] = 1 if face.sense < 0 else -1  # the box below its top face: z < top
+    lo, hi = bounding_box([box])
+    longest = max(b - a for a, b in zip(lo, hi))
+    doublings = max(-MOST_DOUBLINGS, min(MOST_DOUBLINGS, round(math.log2(SIZE / longest))))
+    scale = 2.0**doublings
+    symmetry: Symmetry = (tuple(perm), tuple(signs))  # type: ignore[assignment]
+    (turned,) = map_cells([box], symmetry, (0.0, 0.0, 0.0), scale)
+    t_lo, _ = bounding_box([turned])
+    return Frame(symmetry, scale, (-t_lo[0], -t_lo[1], -t_lo[2]), tuple(part))

@@ -1,0 +1,51 @@
+"""The model's frame: a box turned so that the face to build on is its top, scaled, and mapped back exactly."""
+
+import pytest
+
+from csgpt.complete.frame import face_frame
+from csgpt.csg.aligned import bounding_box
+from csgpt.csg.cells import Halfspace
+from csgpt.csg.shapes import box
+from csgpt.script import read_script, write_script
+
+# A real part's numbers: six decimals, not at the origin in x (ABC 00001011's top strip).
+LOWER = box((21.964291, 0.0, 0.0), (66.935709, 6.35, 25.4))
+UPPER = box((21.964291, 0.0, 25.4), (40.0, 6.35, 35.17966))
+ENVELOPE = box((21.964291, 0.0, 0.0), (66.935709, 6.35, 35.17966))
+
+
+@pytest.mark.parametrize("side", range(6))
+def test_each_face_of_the_box_becomes_its_top_and_the_part_maps_back_exactly(side):
+    face = ENVELOPE.halfspaces[side]  # the box's side of one of its six planes
+    frame = face_frame(ENVELOPE, face, (LOWER, UPPER))
+    (turned,) = frame.into([ENVELOPE])
+    lo, hi = bounding_box([turned])
+    assert lo == [0.0, 0.0, 0.0] and 28 <= max(hi) <= 57  # at the origin, about 40 mm across
+    top = [h for h in turned.halfspaces if h.surface.axis == 2 and h.sense < 0]
+    assert top == [Halfspace(top[0].surface, -1)] and top[0].surface.offset == hi[2]
+    images = dict(zip(ENVELOPE.halfspaces, turned.halfspaces))
+    assert images[face] == top[0]  # the face is the top: the box below it
+    assert frame.back(frame.inside) == (LOWER, UPPER)  # every half-space of the part to itself, bit for bit
+    assert read_script(write_script([turned])).cells == (turned,)  # the prompt reads back as the frame's box
+
+
+@pytest.mark.parametrize("side", range(6))
+def test_a_cell_on_top_in_the_frame_is_beyond_the_face_where_the_part_is(side):
+    face = ENVELOPE.halfspaces[side]
+    frame = face_frame(ENVELOPE, face, (LOWER, UPPER))
+    (turned,) = frame.into([ENVELOPE])
+    _, hi = bounding_box([turned])
+    (on_top,) = frame.back([box((0.0, 0.0, hi[2]), (hi[0] / 2, hi[1] / 2, hi[2] + 8.0))])
+    (b_lo, b_hi), (e_lo, e_hi) = bounding_box([on_top]), bounding_box([ENVELOPE])
+    axis, offset = face.surface.axis, face.surface.offset
+    if face.sense < 0:  # a high face: the cell above it
+        assert b_lo[axis] == pytest.approx(offset) and b_hi[axis] > e_hi[axis]
+    else:
+        assert b_hi[axis] == pytest.approx(offset) and b_lo[axis] < e_lo[axis]
+    assert any(h.surface == face.surface and h.sense == -face.sense for h in on_top.halfspaces)  # the face itself
+
+
+def test_a_small_part_is_scaled_up_and_a_large_one_down_by_powers_of_two():
+    small, large = box((0, 0, 0), (10, 10, 10)), box((0, 0, 0), (300, 100, 20))
+    assert face_frame(small, small.halfspaces[5], [small]).scale == 4.0
+    assert face_frame(large, large.halfspaces[5], [large]).scale == 0.125
