@@ -265,3 +265,28 @@ def test_the_completion_written_leaves_out_the_surfaces_the_model_never_used():
     assert "XPlane" not in written and "region=+S1 & -S2" in written
     assert read_completion(written, context).cells == read.cells
     assert result.full_script().endswith(written)
+
+
+def test_a_part_too_long_for_the_model_built_on_its_end_face_is_answered_beyond_that_face():
+    """The shipped model, prompted with the box under the face in its own frame, builds on the face."""
+    from csgpt.cad.checks import check_cells
+    from csgpt.csg.aligned import bounding_box
+    from csgpt.script import read_script
+
+    model = load_model(None)
+    cells = _row_of_blocks()
+    end = cells[-1].halfspaces[1].surface  # the row's +x end face
+    script = write_script(cells, reuse=(end,))
+    for seed in range(3):
+        result = complete(script, model=model, fit=True, on_faces=True, seed=seed)
+        if result.best is not None:
+            break
+    assert result.best is not None, result.why_none()
+    assert result.frame is not None and len(result.input.cells) == 1  # the box, turned: +x is its top
+    lo, _ = bounding_box(result.cells)
+    assert lo[0] >= end.offset - 1e-6  # beyond the end face, where the part is
+    assert any(h.surface == end and h.sense > 0 for c in result.cells for h in c.halfspaces)  # on the face itself
+    part = read_script(result.full_script())
+    assert part.cells[:45] == tuple(cells) and len(part.cells) == 45 + len(result.cells)
+    report = check_cells(part.cells)
+    assert report.cells_valid and report.overlap_free and report.connected  # one sound part

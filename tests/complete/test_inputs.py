@@ -231,8 +231,8 @@ def test_the_box_of_the_cells_under_faces_to_build_on_stands_for_a_part_at_those
         found = face_envelope(script, reuse, input_sides(script.cells, reuse))
         return None if found is None else found.cells
 
-    assert envelope(z8) == (box((0, 0, 0), (10, 10, 8)),)  # the top face: the block, down through the slab
-    assert envelope(x20) == (box((0, 0, 0), (20, 10, 5)),)  # the +x end: the slab, from the part's -x end
+    assert envelope(z8) == (block,)  # the top face: the block under it
+    assert envelope(x20) == (slab,)  # the +x end: the slab
     assert envelope(z8, x20) == (box((0, 0, 0), (20, 10, 8)),)  # both: the box of both cells
     assert envelope(z5) is None  # between the two cells: no side
     cylinder = read_script((Path(__file__).parents[2] / "examples" / "simple" / "cylinder.py").read_text())

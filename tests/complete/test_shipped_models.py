@@ -152,3 +152,31 @@ def test_a_whole_real_part_too_long_for_the_model_completes_at_the_top_face_it_i
     assert report["input_cells"]["whole"] == 42 > report["input_cells"]["prompted"]
     added = read_completion_file(out / "completion.py", read_script_file(out / "input.py")).cells
     assert len(read_script_file(out / "part.py").cells) == 42 + len(added) and added
+
+
+def test_a_real_part_is_built_on_at_the_top_face_picked_not_beside_it(tmp_path):
+    """An MFCAD block (38 cells, 10 mm across) at its top face, through the CLI: the answer sits on
+    the face, the whole part and the answer written as one sound part."""
+    from csgpt.cad.checks import check_cells
+    from csgpt.cli import main
+    from csgpt.csg.aligned import bounding_box
+    from csgpt.script import read_script_file
+    from tests.helpers import needs_freecad, shared_data
+
+    step = shared_data("mfcad-aligned", "10-10-10-10-14-23.step")
+    needs_freecad()
+    for seed in range(3):
+        out = tmp_path / f"seed-{seed}"
+        status = main(["complete", str(step), "--reuse", "S2", "--seed", str(seed), "-o", str(out), "--no-render"])
+        if status == 0:
+            break
+    assert status == 0
+    report = json.loads((out / "report.json").read_text())
+    whole = report["input_cells"]["whole"]
+    part = read_script_file(out / "part.py")
+    added = part.cells[whole:]
+    assert report["input_cells"]["prompted"] == 1 and added  # the box under the face
+    top = bounding_box(part.cells[:whole])[1][2]
+    assert top == 10.0 and bounding_box(added)[0][2] >= top - 1e-6  # on the top face, not beside the block
+    checked = check_cells(part.cells)
+    assert checked.cells_valid and checked.overlap_free and checked.connected

@@ -43,7 +43,9 @@ from csgpt.complete.sampling import Sample, decoding_threads, sample_completions
 from csgpt.complete.settings import FIT_ROOM, DecodingConfig
 from csgpt.complete.stepwise import grow_candidates
 from csgpt.complete.verdict import CHECKS, Verdict, judge
+from csgpt.csg.aligned import bounding_box
 from csgpt.csg.cells import Cell, Halfspace
+from csgpt.csg.shapes import box
 from csgpt.csg.surfaces import Surface
 from csgpt.errors import CsgptError
 from csgpt.script import Script, write_pair
@@ -428,13 +430,14 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
 def _in_frame(prompt: _Prompt, envelope: Script) -> _Prompt:
     """The prompt of the box that stands for the input, in the frame of the first face to build on
     (:func:`~csgpt.complete.frame.face_frame`); checked against the whole input in that frame."""
-    (box,) = envelope.cells
+    (envelope_box,) = envelope.cells
     face = next(h for h in prompt.closed if h.surface == prompt.reuse[0])
-    frame = face_frame(box, face, prompt.script.cells)
+    frame = face_frame(envelope_box, face, prompt.script.cells)
     (turned,) = frame.into(envelope.cells)
-    images = {h.surface: image.surface for h, image in zip(box.halfspaces, turned.halfspaces)}
+    images = {h.surface: image.surface for h, image in zip(envelope_box.halfspaces, turned.halfspaces)}
     reuse = tuple(images[s] for s in prompt.reuse)
-    script, input_script = prompted_input(Script((turned,), reuse), reuse, "<input>")
+    lo, hi = bounding_box([turned])  # its planes in x, y, z order, as every box the model was trained on
+    script, input_script = prompted_input(Script((box(tuple(lo), tuple(hi)),), reuse), reuse, "<input>")
     return replace(
         prompt,
         script=script,

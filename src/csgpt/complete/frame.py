@@ -5,8 +5,8 @@ from above. A part a user brings is built on at any face, and may be 10 mm acros
 blocks) or 300: under a bottom face the model would have to write coordinates below zero, which
 no training part has, and on a 10 mm block it writes a plate 60 mm high. So the box that stands
 for a part too long to prompt (:func:`csgpt.complete.inputs.face_envelope`) is prompted in a
-frame of its own: the face's outward normal turned to +z, the box scaled by a power of two to
-about :data:`SIZE` across, and moved to the origin. The candidates are checked there against the
+frame of its own: the face's outward normal turned to +z, the box scaled by a power of two so
+that the face is about :data:`SIZE` across, and moved to the origin. The candidates are checked there against the
 whole part in the same frame, and the answer is mapped back: the part's own surfaces to
 themselves exactly, new ones through the inverse map. In the frame the planes are rounded as
 the script format writes them (6 decimals), so that the prompt, written and read again, is the frame's box
@@ -28,8 +28,9 @@ from csgpt.script.writer import DECIMALS, canonical_surface
 __all__ = ["SIZE", "Frame", "face_frame"]
 
 SIZE = 40.0
-"""The longest side, in mm, that a box is scaled to in the frame (to within a factor of 1.4): the
-plain box of examples/simple/ is 40 mm long, and the synthetic families' parts 20 to 100."""
+"""The longest side, in mm, that the face to build on is scaled to in the frame (to within a
+factor of 1.4): the plain box of examples/simple/ is 40 mm long, and the synthetic families'
+parts 20 to 100."""
 MOST_DOUBLINGS = 5
 """The frame scales by at most 2**5 either way."""
 
@@ -95,7 +96,7 @@ def _rounded(h: Halfspace) -> Halfspace:
 
 def face_frame(box: Cell, face: Halfspace, part: Sequence[Cell]) -> Frame:
     """The frame in which ``face`` (a side plane of ``box``, its half-space on the box's side) is
-    the top of the box, the box is about :data:`SIZE` across and starts at the origin."""
+    the top of the box, that face is about :data:`SIZE` across and the box starts at the origin."""
     assert isinstance(face.surface, AxisPlane)
     up = face.surface.axis
     u, v = other_axes(up)
@@ -104,7 +105,7 @@ def face_frame(box: Cell, face: Halfspace, part: Sequence[Cell]) -> Frame:
     signs = [1, 1, 1]
     signs[up] = 1 if face.sense < 0 else -1  # the box below its top face: z < top
     lo, hi = bounding_box([box])
-    longest = max(b - a for a, b in zip(lo, hi))
+    longest = max(hi[u] - lo[u], hi[v] - lo[v])  # the face's: what is built on it is about as wide
     doublings = max(-MOST_DOUBLINGS, min(MOST_DOUBLINGS, round(math.log2(SIZE / longest))))
     scale = 2.0**doublings
     symmetry: Symmetry = (tuple(perm), tuple(signs))  # type: ignore[assignment]

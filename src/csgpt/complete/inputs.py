@@ -152,24 +152,15 @@ def face_envelope(script: Script, reuse: Sequence[Surface], closed: Collection[H
     """One cell: the box of the input's cells that lie under the faces to build on, those faces its sides.
 
     The cells under a face are those that take its ``closed`` half-space (the input's side, see
-    :func:`csgpt.script.reuse.input_sides`); the box reaches through the whole part away from
-    each face (from a top face down to the part's bottom). None unless every reuse surface is
-    a plane with a closed side, lying on a side of that box: a face inside the part, or a
-    cylinder, has no box of its own to stand for the part.
+    :func:`csgpt.script.reuse.input_sides`). None unless every reuse surface is a plane with a
+    closed side, lying on a side of that box: a face inside the part, or a cylinder, has no box
+    of its own to stand for the part.
     """
     shut = set(closed)
     under = [c for c in script.cells if shut & set(c.halfspaces)]
     if not under or not all(isinstance(s, AxisPlane) and any(h.surface == s for h in shut) for s in reuse):
         return None
     lo, hi = bounding_box(under)
-    part_lo, part_hi = bounding_box(script.cells)
-    for h in shut:  # through the whole part, down from a top face: not a slab to fill below
-        if isinstance(h.surface, AxisPlane):
-            axis = h.surface.axis
-            if h.sense < 0:
-                lo[axis] = part_lo[axis]
-            else:
-                hi[axis] = part_hi[axis]
     if any(b - a <= tolerances.LENGTH for a, b in zip(lo, hi)):
         return None
     envelope = box(tuple(lo), tuple(hi))
