@@ -26,6 +26,7 @@ from csgpt.complete import DecodingConfig, complete, load_model
 from csgpt.complete.inputs import outer_faces, read_input
 from csgpt.csg.cells import Cell
 from csgpt.csg.volume import cell_volume
+from csgpt.errors import CsgptError
 from csgpt.script import Script
 from csgpt.script.reuse import input_sides
 
@@ -94,7 +95,10 @@ def run(parts: list[tuple[str, Script]], model: str | None, seeds: int, time_lim
                 if result.best is not None:
                     beyond = share_beyond(result, script.names[face])
                     row["beyond"] = None if beyond is None else round(beyond, 3)
-                    row["note"] = describe(result.part_input_cells, result.cells)
+                    try:
+                        row["note"] = describe(result.part_input_cells, result.cells)
+                    except CsgptError as e:  # the describer's reader refuses what it cannot read
+                        row["note"] = f"(the describer: {e})"
                 rows.append(row)
                 print(
                     f"{name} at {row['face']}, on_faces={on_faces}, seed {seed}: passed={row['passed']} "

@@ -114,3 +114,12 @@ def test_a_completion_built_on_the_faces_may_not_take_the_input_side_of_one():
     assert not verdict.passed and verdict.checks["reuse_used"] is False
     assert verdict.problems == ("it is built beside the faces, not on them: C2 takes -S6, the input's side",)
     assert judge(on_top, plate, plate.reuse, closed=closed).passed
+
+
+def test_a_cell_of_infinite_volume_is_unbounded_whatever_the_kernel_says_of_its_bounds():
+    import math
+
+    from csgpt.complete.verdict import _fault, _sound
+
+    assert str(_fault(True, math.inf, (), True)) == "the cell is unbounded"
+    assert not _sound(True, math.inf) and not _sound(True, 0.0) and _sound(True, 1.0) and not _sound(False, 1.0)

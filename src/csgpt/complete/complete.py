@@ -374,10 +374,11 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
     :data:`~csgpt.complete.settings.FIT_ROOM` tokens, when the whole input leaves fewer (else as it is).
 
     Built on faces (``prompt.closed``) that are sides of the box of the cells under them, it is
-    that box (:func:`~csgpt.complete.inputs.face_envelope`): on a few of a real part's cells the
-    model fills the part's own layer beside them, as GEOUNED's pairs do, and on a box it builds
-    on the face. Else it is as many of the input's cells around the reuse surfaces as leave the
-    room. Either way ``whole`` keeps the input, which the candidates are checked against.
+    that box (:func:`~csgpt.complete.inputs.face_envelope`) in the model's frame (see
+    :func:`_in_frame`): on a few of a real part's cells the model fills the part's own layer
+    beside them, as GEOUNED's pairs do, and on a box it builds on the top face. Else it is as
+    many of the input's cells around the reuse surfaces as leave the room. Either way ``whole``
+    keeps the input and ``part`` its cells, which the candidates are checked against.
     """
     from csgpt.train.prompts import encode_prompt
 

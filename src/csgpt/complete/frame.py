@@ -50,8 +50,8 @@ class Frame:
     symmetry: Symmetry
     scale: float
     shift: tuple[float, float, float]
-    part: tuple[Cell, ...]
-    inside: tuple[Cell, ...] = field(init=False)
+    part: tuple[Cell, ...] = field(repr=False)
+    inside: tuple[Cell, ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "inside", self.into(self.part))

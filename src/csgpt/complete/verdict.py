@@ -8,6 +8,7 @@ side away from the input, when it is to be built on those faces: :func:`csgpt.sc
 
 from __future__ import annotations
 
+import math
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -90,11 +91,7 @@ def judge(
         report = check_cells(tuple(whole[i] for i in shown) + script.cells)
     except CsgptError as e:
         return Verdict(script, {**checks, "cells_valid": False}, (f"its cells cannot be checked: {e}",))
-    bad = [
-        named(n + i)
-        for i in range(len(script.cells))
-        if not report.bounded[n + i] or report.volumes[n + i] <= tolerances.VOLUME
-    ]
+    bad = [named(n + i) for i in range(len(script.cells)) if not _sound(report.bounded[n + i], report.volumes[n + i])]
     checks["cells_valid"] = not bad
     if bad:
         problems.append(f"cells {', '.join(bad)} are unbounded or empty")
@@ -219,9 +216,15 @@ def _kernel_fault(cell: Cell, before: Sequence[Cell]) -> CellFault | None:
     return _fault(report.bounded[n], report.volumes[n], overlaps, touches)
 
 
+def _sound(bounded: bool, volume: float) -> bool:
+    """Whether a cell of these checks is bounded and non-empty (an infinite volume is unbounded,
+    whatever the CAD kernel says of its bounds)."""
+    return bounded and tolerances.VOLUME < volume < math.inf
+
+
 def _fault(bounded: bool, volume: float | None, overlaps: Sequence[int], touches: bool) -> CellFault | None:
     """The fault of a cell from its checks; ``volume`` None: not measured (the cell was found non-empty)."""
-    if not bounded:
+    if not bounded or volume == math.inf:
         return CellFault("unbounded")
     if volume is not None and volume <= tolerances.VOLUME:
         return CellFault("empty")
