@@ -6,11 +6,11 @@ blocks) or 300: under a bottom face the model would have to write coordinates be
 no training part has, and on a 10 mm block it writes a plate 60 mm high. So the box that stands
 for a part too long to prompt (:func:`csgpt.complete.inputs.face_envelope`) is prompted in a
 frame of its own: the face's outward normal turned to +z, the box scaled by a power of two so
-that the face is about :data:`SIZE` across, and moved to the origin. The candidates are checked there against the
-whole part in the same frame, and the answer is mapped back: the part's own surfaces to
-themselves exactly, new ones through the inverse map. In the frame the planes are rounded as
-the script format writes them (6 decimals), so that the prompt, written and read again, is the frame's box
-to the last bit (the move after scaling may change a last bit).
+that the face is about :data:`SIZE` across, and moved to the origin. The candidates are checked
+there against the whole part in the same frame, and the answer is mapped back: the part's own
+surfaces to themselves exactly, new ones through the inverse map. In the frame the planes are
+rounded as the script format writes them (6 decimals), so that the prompt, written and read
+again, is the frame's box to the last bit (the move after scaling may change a last bit).
 """
 
 from __future__ import annotations
