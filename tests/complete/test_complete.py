@@ -1,4 +1,5 @@
 import json
+from pathlib import Path
 
 import pytest
 
@@ -290,3 +291,27 @@ def test_a_part_too_long_for_the_model_built_on_its_end_face_is_answered_beyond_
     assert part.cells[:45] == tuple(cells) and len(part.cells) == 45 + len(result.cells)
     report = check_cells(part.cells)
     assert report.cells_valid and report.overlap_free and report.connected  # one sound part
+
+
+@pytest.mark.parametrize("face", ["S5", "S1"])  # the box's bottom face, its -x side
+def test_a_part_built_on_its_bottom_or_a_side_is_prompted_turned_and_answered_beyond_that_face(face):
+    """Built on as it is, the model would have to write coordinates below zero, as no training part has."""
+    from csgpt.cad.checks import check_cells
+    from csgpt.csg.aligned import bounding_box
+    from csgpt.script import read_script
+
+    box_script = read_script((Path(__file__).parents[2] / "examples" / "simple" / "box.py").read_text())
+    plane = box_script.names[face]
+    said = []
+    for seed in range(3):
+        result = complete(box_script, [face], seed=seed, on_faces=True, progress=lambda p: said.append(p.stage))
+        if result.best is not None:
+            break
+    assert result.best is not None, result.why_none()
+    assert result.frame is not None and f"prompting the input turned so that {face} is its top" in said
+    _, hi = bounding_box(result.cells)
+    assert hi[plane.axis] <= plane.offset + 1e-6  # below the bottom face, before the -x side
+    part = read_script(result.full_script())
+    assert part.cells[0] == box_script.cells[0]  # the box as given, the completion mapped back to it
+    report = check_cells(part.cells)
+    assert report.cells_valid and report.overlap_free and report.connected

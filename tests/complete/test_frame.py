@@ -49,3 +49,16 @@ def test_a_small_part_is_scaled_up_and_a_large_one_down_by_powers_of_two():
     small, large = box((0, 0, 0), (10, 10, 10)), box((0, 0, 0), (300, 100, 20))
     assert face_frame(small, small.halfspaces[5], [small]).scale == 4.0
     assert face_frame(large, large.halfspaces[5], [large]).scale == 0.125
+
+
+def test_a_turned_cell_is_written_with_its_planes_in_x_y_z_order_lowest_first():
+    from csgpt.complete.frame import in_axis_order
+
+    face = ENVELOPE.halfspaces[0]  # the -x side: x becomes z, flipped
+    frame = face_frame(ENVELOPE, face, [ENVELOPE], scale=1.0)
+    (turned,) = frame.inside
+    ordered = in_axis_order(turned)
+    assert set(ordered.halfspaces) == set(turned.halfspaces)
+    planes = [(h.surface.axis, h.surface.offset) for h in ordered.halfspaces]
+    assert planes == sorted(planes) and [a for a, _ in planes] == [0, 0, 1, 1, 2, 2]
+    assert frame.scale == 1.0

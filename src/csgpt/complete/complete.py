@@ -26,7 +26,7 @@ from typing import Any
 
 from csgpt.annotate.following import read_text, text_following_cells
 from csgpt.complete.budget import Deadline, Progress, ProgressCallback
-from csgpt.complete.frame import Frame, face_frame
+from csgpt.complete.frame import Frame, face_frame, in_axis_order
 from csgpt.complete.grammar import GrammarLimits
 from csgpt.complete.inputs import (
     STEP_SUFFIXES,
@@ -46,7 +46,7 @@ from csgpt.complete.verdict import CHECKS, Verdict, judge
 from csgpt.csg.aligned import bounding_box
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.shapes import box
-from csgpt.csg.surfaces import Surface
+from csgpt.csg.surfaces import AxisPlane, Surface
 from csgpt.errors import CsgptError
 from csgpt.script import Script, write_pair
 from csgpt.script.reuse import input_sides
@@ -301,6 +301,8 @@ def complete(
         prompt = replace(prompt, on_faces=True, closed=input_sides(prompt.script.cells, prompt.reuse))
     if fit:
         prompt = _fitted(prompt, loaded, say)
+    if on_faces and prompt.whole is None:
+        prompt = _turned(prompt, say)
     return _search(_Search(loaded, prompt, decoding, constrained, limits, say))
 
 
@@ -448,6 +450,40 @@ def _in_frame(prompt: _Prompt, envelope: Script) -> _Prompt:
         part=frame.inside,
         frame=frame,
         closed=input_sides(frame.inside, tuple(script.reuse)),
+    )
+
+
+def _turned(prompt: _Prompt, say: ProgressCallback) -> _Prompt:
+    """The whole input turned so that the first face to build on is its top, when it is another
+    outer face of the part (a bottom or a side: built on as it is, the model would have to write
+    coordinates below zero, or build sideways, as it was never trained to); else as it is."""
+    face = next((h for h in prompt.closed if h.surface == prompt.reuse[0]), None)
+    if face is None or not isinstance(face.surface, AxisPlane):
+        return prompt
+    axis, top = face.surface.axis, face.sense < 0
+    lo, hi = bounding_box(prompt.script.cells)
+    if (axis == 2 and top) or face.surface.offset != (hi if top else lo)[axis]:
+        return prompt  # a top face, or a face inside the part
+    frame = face_frame(box(tuple(lo), tuple(hi)), face, prompt.script.cells, scale=1.0)
+    cells = tuple(in_axis_order(c) for c in frame.inside)
+    images = {
+        h.surface: image.surface
+        for c, t in zip(prompt.script.cells, frame.inside)
+        for h, image in zip(c.halfspaces, t.halfspaces)
+    }
+    reuse = tuple(images[s] for s in prompt.reuse)
+    script, input_script = prompted_input(Script(cells, reuse), reuse, "<input>")
+    name = {s: n for n, s in prompt.script.names.items()}.get(prompt.reuse[0], "the first face")
+    say(Progress(f"prompting the input turned so that {name} is its top"))
+    return replace(
+        prompt,
+        script=script,
+        input_script=input_script,
+        reuse=tuple(script.reuse),
+        whole=prompt.script,
+        part=script.cells,
+        frame=frame,
+        closed=input_sides(script.cells, tuple(script.reuse)),
     )
 
 

@@ -25,7 +25,7 @@ from csgpt.csg.surfaces import AxisPlane, other_axes
 from csgpt.csg.transform import Symmetry, map_cells
 from csgpt.script.writer import DECIMALS, canonical_surface
 
-__all__ = ["SIZE", "Frame", "face_frame"]
+__all__ = ["SIZE", "Frame", "face_frame", "in_axis_order"]
 
 SIZE = 40.0
 """The longest side, in mm, that the face to build on is scaled to in the frame (to within a
@@ -86,6 +86,16 @@ class Frame:
         return tuple(out)
 
 
+def in_axis_order(cell: Cell) -> Cell:
+    """The cell with its planes first, in x, y, z order and lowest first, as the training parts
+    wrote a box: a turned cell keeps the order of the cell it came from."""
+    planes = [
+        (h.surface.axis, h.surface.offset, k) for k, h in enumerate(cell.halfspaces) if isinstance(h.surface, AxisPlane)
+    ]
+    first = [cell.halfspaces[k] for *_, k in sorted(planes)]
+    return Cell((*first, *(h for h in cell.halfspaces if not isinstance(h.surface, AxisPlane))))
+
+
 def _rounded(h: Halfspace) -> Halfspace:
     """The half-space with its plane as the script format writes it (a cylinder as it is: no prompt holds one)."""
     if isinstance(h.surface, AxisPlane):
@@ -94,9 +104,10 @@ def _rounded(h: Halfspace) -> Halfspace:
     return Halfspace(surface, 1 if h.sense * flip > 0 else -1)
 
 
-def face_frame(box: Cell, face: Halfspace, part: Sequence[Cell]) -> Frame:
+def face_frame(box: Cell, face: Halfspace, part: Sequence[Cell], scale: float | None = None) -> Frame:
     """The frame in which ``face`` (a side plane of ``box``, its half-space on the box's side) is
-    the top of the box, that face is about :data:`SIZE` across and the box starts at the origin."""
+    the top of the box, that face is about :data:`SIZE` across (or the box is scaled by
+    ``scale``) and the box starts at the origin."""
     assert isinstance(face.surface, AxisPlane)
     up = face.surface.axis
     u, v = other_axes(up)
@@ -106,8 +117,8 @@ def face_frame(box: Cell, face: Halfspace, part: Sequence[Cell]) -> Frame:
     signs[up] = 1 if face.sense < 0 else -1  # the box below its top face: z < top
     lo, hi = bounding_box([box])
     longest = max(hi[u] - lo[u], hi[v] - lo[v])  # the face's: what is built on it is about as wide
-    doublings = max(-MOST_DOUBLINGS, min(MOST_DOUBLINGS, round(math.log2(SIZE / longest))))
-    scale = 2.0**doublings
+    if scale is None:
+        scale = 2.0 ** max(-MOST_DOUBLINGS, min(MOST_DOUBLINGS, round(math.log2(SIZE / longest))))
     symmetry: Symmetry = (tuple(perm), tuple(signs))  # type: ignore[assignment]
     (turned,) = map_cells([box], symmetry, (0.0, 0.0, 0.0), scale)
     t_lo, _ = bounding_box([turned])
