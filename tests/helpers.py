@@ -38,3 +38,16 @@ def needs_freecad() -> None:
         import geouned  # noqa: F401
     except ImportError as e:
         pytest.skip(f"GEOUNED needs FreeCAD ({e}): run `make convert-env`")
+
+
+PLATE = """# reuse: S6
+import openmc
+S1 = openmc.XPlane(x0=0.0)
+S2 = openmc.XPlane(x0=10.0)
+S3 = openmc.YPlane(y0=0.0)
+S4 = openmc.YPlane(y0=10.0)
+S5 = openmc.ZPlane(z0=0.0)
+S6 = openmc.ZPlane(z0=5.0)
+C1 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S5 & -S6)
+"""
+"""A 10 x 10 x 5 plate to build on at its top face S6, as a script (the guard's and the checks' tests)."""

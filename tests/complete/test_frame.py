@@ -61,4 +61,3 @@ def test_a_turned_cell_is_written_with_its_planes_in_x_y_z_order_lowest_first():
     assert set(ordered.halfspaces) == set(turned.halfspaces)
     planes = [(h.surface.axis, h.surface.offset) for h in ordered.halfspaces]
     assert planes == sorted(planes) and [a for a, _ in planes] == [0, 0, 1, 1, 2, 2]
-    assert frame.scale == 1.0

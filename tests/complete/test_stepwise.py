@@ -8,17 +8,8 @@ from csgpt.complete.verdict import judge
 from csgpt.errors import GeometryError
 from csgpt.examples import EXAMPLES
 from csgpt.script import read_completion, read_script
+from tests.helpers import PLATE
 
-PLATE = """# reuse: S6
-import openmc
-S1 = openmc.XPlane(x0=0.0)
-S2 = openmc.XPlane(x0=10.0)
-S3 = openmc.YPlane(y0=0.0)
-S4 = openmc.YPlane(y0=10.0)
-S5 = openmc.ZPlane(z0=0.0)
-S6 = openmc.ZPlane(z0=5.0)
-C1 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S5 & -S6)
-"""
 NEW = "S7 = openmc.ZPlane(z0=8.0)\nS8 = openmc.ZPlane(z0=9.0)\nS9 = openmc.XPlane(x0=20.0)\n"  # S9 closes x > 10
 
 

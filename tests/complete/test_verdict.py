@@ -2,17 +2,7 @@ from csgpt.complete import CHECKS, judge
 from csgpt.examples import EXAMPLES
 from csgpt.script import read_script
 from csgpt.script.writer import write_pair
-
-PLATE = """# reuse: S6
-import openmc
-S1 = openmc.XPlane(x0=0.0)
-S2 = openmc.XPlane(x0=10.0)
-S3 = openmc.YPlane(y0=0.0)
-S4 = openmc.YPlane(y0=10.0)
-S5 = openmc.ZPlane(z0=0.0)
-S6 = openmc.ZPlane(z0=5.0)
-C1 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S5 & -S6)
-"""
+from tests.helpers import PLATE
 
 
 def boss_plate():

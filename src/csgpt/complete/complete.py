@@ -401,7 +401,7 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
     envelope = face_envelope(whole, prompt.reuse, prompt.closed) if prompt.closed else None
     if envelope is not None and room(boxed := _in_frame(prompt, envelope)) >= FIT_ROOM:
         scale = boxed.frame.scale if boxed.frame else 1.0
-        face = {s: n for n, s in prompt.script.names.items()}.get(prompt.reuse[0], "the first face")
+        face = _name(prompt, prompt.reuse[0])
         scaled = f" and scaled by {scale:g}" if scale != 1 else ""
         say(
             Progress(
@@ -435,22 +435,7 @@ def _in_frame(prompt: _Prompt, envelope: Script) -> _Prompt:
     (:func:`~csgpt.complete.frame.face_frame`); checked against the whole input in that frame."""
     (envelope_box,) = envelope.cells
     face = next(h for h in prompt.closed if h.surface == prompt.reuse[0])
-    frame = face_frame(envelope_box, face, prompt.script.cells)
-    (turned,) = frame.into(envelope.cells)
-    images = {h.surface: image.surface for h, image in zip(envelope_box.halfspaces, turned.halfspaces)}
-    reuse = tuple(images[s] for s in prompt.reuse)
-    lo, hi = bounding_box([turned])  # its planes in x, y, z order, as every box the model was trained on
-    script, input_script = prompted_input(Script((box(tuple(lo), tuple(hi)),), reuse), reuse, "<input>")
-    return replace(
-        prompt,
-        script=script,
-        input_script=input_script,
-        reuse=tuple(script.reuse),
-        whole=prompt.script,
-        part=frame.inside,
-        frame=frame,
-        closed=input_sides(frame.inside, tuple(script.reuse)),
-    )
+    return _framed(prompt, face_frame(envelope_box, face, prompt.script.cells), envelope.cells)
 
 
 def _turned(prompt: _Prompt, say: ProgressCallback) -> _Prompt:
@@ -465,26 +450,31 @@ def _turned(prompt: _Prompt, say: ProgressCallback) -> _Prompt:
     if (axis == 2 and top) or face.surface.offset != (hi if top else lo)[axis]:
         return prompt  # a top face, or a face inside the part
     frame = face_frame(box(tuple(lo), tuple(hi)), face, prompt.script.cells, scale=1.0)
-    cells = tuple(in_axis_order(c) for c in frame.inside)
-    images = {
-        h.surface: image.surface
-        for c, t in zip(prompt.script.cells, frame.inside)
-        for h, image in zip(c.halfspaces, t.halfspaces)
-    }
-    reuse = tuple(images[s] for s in prompt.reuse)
-    script, input_script = prompted_input(Script(cells, reuse), reuse, "<input>")
-    name = {s: n for n, s in prompt.script.names.items()}.get(prompt.reuse[0], "the first face")
-    say(Progress(f"prompting the input turned so that {name} is its top"))
+    say(Progress(f"prompting the input turned so that {_name(prompt, prompt.reuse[0])} is its top"))
+    return _framed(prompt, frame, prompt.script.cells)
+
+
+def _framed(prompt: _Prompt, frame: Frame, cells: Sequence[Cell]) -> _Prompt:
+    """The prompt of ``cells`` (the input's, or a box that stands for it) in ``frame``, their planes
+    in x, y, z order as the training parts wrote them, checked against the whole input in the frame."""
+    shown = tuple(in_axis_order(c) for c in frame.into(cells))
+    reuse = tuple(frame.image(s) for s in prompt.reuse)
+    script, input_script = prompted_input(Script(shown, reuse), reuse, "<input>")
     return replace(
         prompt,
         script=script,
         input_script=input_script,
         reuse=tuple(script.reuse),
         whole=prompt.script,
-        part=script.cells,
+        part=frame.inside,
         frame=frame,
-        closed=input_sides(script.cells, tuple(script.reuse)),
+        closed=input_sides(frame.inside, tuple(script.reuse)),
     )
+
+
+def _name(prompt: _Prompt, surface: Surface) -> str:
+    """The surface's name in the prompt's input."""
+    return {s: n for n, s in prompt.script.names.items()}.get(surface, "the first face")
 
 
 def _search(search: _Search) -> Completion:

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 from csgpt.csg.aligned import bounding_box
 from csgpt.csg.cells import Cell, Halfspace
-from csgpt.csg.surfaces import AxisPlane, other_axes
+from csgpt.csg.surfaces import AxisPlane, Surface, other_axes
 from csgpt.csg.transform import Symmetry, map_cells
 from csgpt.script.writer import DECIMALS, canonical_surface
 
@@ -52,9 +52,20 @@ class Frame:
     shift: tuple[float, float, float]
     part: tuple[Cell, ...] = field(repr=False)
     inside: tuple[Cell, ...] = field(init=False, repr=False)
+    _known: dict[Halfspace, Halfspace] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "inside", self.into(self.part))
+        known: dict[Halfspace, Halfspace] = {}  # each half-space of the part in the frame, to the part's own
+        for cell, image in zip(self.part, self.inside):
+            for h, h_image in zip(cell.halfspaces, image.halfspaces):
+                known[h_image], known[-h_image] = h, -h
+        object.__setattr__(self, "_known", known)
+
+    def image(self, surface: Surface) -> Surface:
+        """The surface in the frame."""
+        ((h, *_),) = (c.halfspaces for c in self.into([Cell((Halfspace(surface, 1),))]))
+        return h.surface
 
     def into(self, cells: Sequence[Cell]) -> tuple[Cell, ...]:
         """The cells in the frame, their planes as the script format writes them (see the module's docstring)."""
@@ -63,10 +74,7 @@ class Frame:
 
     def back(self, cells: Sequence[Cell]) -> tuple[Cell, ...]:
         """Cells of the frame, mapped back: a half-space of the part's to that half-space, others by the inverse map."""
-        known: dict[Halfspace, Halfspace] = {}
-        for cell, image in zip(self.part, self.inside):
-            for h, h_image in zip(cell.halfspaces, image.halfspaces):
-                known[h_image], known[-h_image] = h, -h
+        known = self._known
         perm, signs = self.symmetry
         inverse_perm, inverse_signs = [0, 0, 0], [1, 1, 1]
         for axis in range(3):
