@@ -1,9 +1,14 @@
 """Complete parts at their top face, as a designer picks it, and measure whether the answer is on it.
 
-    python bench/picked_faces.py [--real N] [--seeds 1] [--time-limit 60] [--model DIR] [--json FILE]
+    python bench/picked_faces.py [--real N] [--kicad N] [--seeds 1] [--time-limit 60] [--model DIR] [--json FILE]
 
 The inputs are the plain ones of examples/simple/ and, where ../shared/data is present, the first
-N real parts of each of its folders of aligned parts (STEP, converted once). Each is completed at
+N real parts of each of its folders (STEP, converted once as ``csgpt complete`` converts them:
+tilted planes kept, so the unsupported folder gives the parts whose faces are all planes and
+axis-parallel cylinders). ``--kicad N`` adds N of KiCad's 3D models with tilted planes (``make
+kicad``): one from each series folder in turn, the first folders by name, each drawn (seed 0)
+among its files whose STEP text shows tilted planes, no other unsupported face and at most 80
+faces: chip packages, connectors, pin headers with chamfered pins. Each is completed at
 the first of its outer faces (:func:`csgpt.complete.inputs.outer_faces`: its top face) with the
 CLI's settings (cut to fit), once with the completion built on the face (``on_faces``) and once
 without, for each seed. For each run it reports whether a candidate passed, the seconds, and
@@ -16,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import random
 import statistics
 import sys
 import time
@@ -24,6 +30,7 @@ from pathlib import Path
 from csgpt.annotate.describe import describe
 from csgpt.complete import DecodingConfig, complete, load_model
 from csgpt.complete.inputs import outer_faces, read_input
+from csgpt.convert.step_text import scan_step
 from csgpt.csg.cells import Cell
 from csgpt.csg.volume import cell_volume
 from csgpt.errors import CsgptError
@@ -33,26 +40,56 @@ from csgpt.script.reuse import input_sides
 ROOT = Path(__file__).resolve().parents[1]
 SIMPLE = sorted((ROOT / "examples" / "simple").glob("*.py"))
 REAL = ROOT.parent / "shared" / "data"
-REAL_FOLDERS = ("abc-aligned-large", "mfcad-aligned")
+REAL_FOLDERS = ("abc-aligned-large", "mfcad-aligned", "abc-unsupported")
+KICAD = Path("/usr/share/kicad/3dmodels")
+KICAD_MOST_FACES = 80
 
 
-def inputs(real: int) -> list[tuple[str, Script]]:
-    """The plain inputs, then the first ``real`` parts of each real folder that convert."""
+def inputs(real: int, kicad: int) -> list[tuple[str, Script]]:
+    """The plain inputs, then the first ``real`` parts of each real folder that convert, then
+    ``kicad`` of KiCad's models with tilted planes."""
     found = [(p.stem, read_input(p)) for p in SIMPLE]
     if real and not REAL.is_dir():
-        print(f"{REAL} is absent: only the plain inputs", file=sys.stderr)
-        return found
-    for folder in REAL_FOLDERS:
-        taken = 0
-        for path in sorted((REAL / folder).glob("*.step")):
-            if taken == real:
-                break
-            try:
-                found.append((f"{folder}/{path.stem}", read_input(path)))
-                taken += 1
-            except Exception as e:  # a part GEOUNED cannot convert is not this benchmark's subject
-                print(f"{path.name}: skipped, {e}", file=sys.stderr)
+        print(f"{REAL} is absent: no real parts from it", file=sys.stderr)
+    elif real:
+        for folder in REAL_FOLDERS:
+            found += _converted(sorted((REAL / folder).glob("*.step")), real, folder)
+    if kicad and not KICAD.is_dir():
+        print(f"{KICAD} is absent (`make kicad`): no KiCad models", file=sys.stderr)
+    elif kicad:
+        found += _converted(kicad_with_tilted_planes(), kicad, "kicad")
     return found
+
+
+def _converted(paths: list[Path], count: int, label: str) -> list[tuple[str, Script]]:
+    """The first ``count`` of ``paths`` that convert, named ``label/stem``."""
+    found: list[tuple[str, Script]] = []
+    for path in paths:
+        if len(found) == count:
+            break
+        try:
+            found.append((f"{label}/{path.stem}", read_input(path)))
+        except Exception as e:  # a part GEOUNED cannot convert is not this benchmark's subject
+            print(f"{path.name}: skipped, {e}", file=sys.stderr)
+    return found
+
+
+def kicad_with_tilted_planes() -> list[Path]:
+    """One KiCad model of each series folder (by name), drawn among those whose STEP text shows
+    tilted planes and no face the planes filter refuses, with at most 80 faces."""
+    rng = random.Random(0)
+    picked = []
+    for folder in sorted(p for p in KICAD.iterdir() if p.is_dir()):
+        fit = []
+        for path in sorted(folder.glob("*.step")):
+            text = scan_step(path)
+            if text is None or text.unsupported("planes") or not text.faces.get("tilted plane"):
+                continue
+            if sum(text.faces.values()) <= KICAD_MOST_FACES:
+                fit.append(path)
+        if fit:
+            picked.append(rng.choice(fit))
+    return picked
 
 
 def share_beyond(result, face) -> float | None:
@@ -67,7 +104,9 @@ def share_beyond(result, face) -> float | None:
     return beyond / total if total > 0 else None
 
 
-def run(parts: list[tuple[str, Script]], model: str | None, seeds: int, time_limit: float) -> list[dict]:
+def run(
+    parts: list[tuple[str, Script]], model: str | None, seeds: int, time_limit: float, settings=(False, True)
+) -> list[dict]:
     loaded = load_model(model) if model else None
     rows = []
     for name, script in parts:
@@ -76,7 +115,7 @@ def run(parts: list[tuple[str, Script]], model: str | None, seeds: int, time_lim
             print(f"{name}: no outer face, skipped")
             continue
         face, side, where = faces[0]
-        for on_faces in (False, True):
+        for on_faces in settings:
             for seed in range(seeds):
                 start = time.perf_counter()
                 result = complete(
@@ -109,30 +148,41 @@ def run(parts: list[tuple[str, Script]], model: str | None, seeds: int, time_lim
 
 
 def summary(rows: list[dict]) -> None:
-    print("| built on the face | runs | passed | on the face (share beyond >= 0.5) | seconds median / max |")
-    print("|---|---|---|---|---|")
+    """A table by setting, then by source (plain, or the real folder) under each setting."""
+    print("| built on the face | inputs | runs | passed | on the face (share beyond >= 0.5) | seconds median / max |")
+    print("|---|---|---|---|---|---|")
+    sources = sorted({_source(r) for r in rows})
     for on_faces in (False, True):
         mine = [r for r in rows if r["on_faces"] is on_faces]
-        if not mine:
-            continue
-        passed = [r for r in mine if r["passed"]]
-        on = [r for r in passed if r["beyond"] is not None and r["beyond"] >= 0.5]
-        seconds = [r["seconds"] for r in mine]
-        print(
-            f"| {'yes' if on_faces else 'no'} | {len(mine)} | {len(passed)} | {len(on)} | "
-            f"{statistics.median(seconds):.1f} / {max(seconds):.1f} |"
-        )
+        for source in ("all", *sources) if len(sources) > 1 else ("all",):
+            some = [r for r in mine if source in ("all", _source(r))]
+            if some:
+                print(f"| {'yes' if on_faces else 'no'} | {source} | {_line(some)} |")
+
+
+def _source(row: dict) -> str:
+    return row["part"].split("/")[0] if "/" in row["part"] else "plain"
+
+
+def _line(rows: list[dict]) -> str:
+    passed = [r for r in rows if r["passed"]]
+    on = [r for r in passed if r["beyond"] is not None and r["beyond"] >= 0.5]
+    seconds = [r["seconds"] for r in rows]
+    return f"{len(rows)} | {len(passed)} | {len(on)} | {statistics.median(seconds):.1f} / {max(seconds):.1f}"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--real", type=int, default=5, help="real parts of each folder of ../shared/data (0: none)")
+    parser.add_argument("--kicad", type=int, default=0, help="KiCad models with tilted planes (0: none)")
     parser.add_argument("--seeds", type=int, default=1)
     parser.add_argument("--time-limit", type=float, default=DecodingConfig().time_limit)
     parser.add_argument("--model", help="a model folder (default: the shipped no-text model)")
     parser.add_argument("--json", type=Path, help="write every run here too")
+    parser.add_argument("--on-faces-only", action="store_true", help="only the CLI's default, built on the faces")
     args = parser.parse_args()
-    rows = run(inputs(args.real), args.model, args.seeds, args.time_limit)
+    settings = (True,) if args.on_faces_only else (False, True)
+    rows = run(inputs(args.real, args.kicad), args.model, args.seeds, args.time_limit, settings)
     summary(rows)
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1) + "\n")

@@ -180,3 +180,38 @@ def test_a_real_part_is_built_on_at_the_top_face_picked_not_beside_it(tmp_path):
     assert top == 10.0 and bounding_box(added)[0][2] >= top - 1e-6  # on the top face, not beside the block
     checked = check_cells(part.cells)
     assert checked.cells_valid and checked.overlap_free and checked.connected
+
+
+def test_a_chamfered_step_part_is_completed_with_its_tilted_planes(tmp_path, capsys):
+    """A part with chamfers and a wedge (tilted planes), as a STEP file a user brings: converted
+    with its chamfers kept, refused without surfaces naming the face to build on (its bottom: the
+    wedge leaves it no top face), completed at that face."""
+    import re
+
+    from csgpt.cad.checks import check_cells
+    from csgpt.cad.export import write_step
+    from csgpt.cli import main
+    from csgpt.csg.surfaces import Plane
+    from csgpt.examples import EXAMPLES
+    from csgpt.script import read_script_file
+    from tests.helpers import needs_freecad
+
+    needs_freecad()
+    step = write_step(EXAMPLES["chamfered_block"]().cells, tmp_path / "chamfered_block.step")
+    assert main(["complete", str(step), "-o", str(tmp_path / "none")]) == 2
+    refusal = capsys.readouterr().err
+    top = re.search(r"--reuse (S\d+) to build on its bottom face", refusal)
+    assert top is not None, refusal
+    for seed in range(3):
+        out = tmp_path / f"seed-{seed}"
+        status = main(["complete", str(step), "--reuse", top[1], "--seed", str(seed), "-o", str(out), "--no-render"])
+        if status == 0:
+            break
+    assert status == 0, capsys.readouterr().err
+    report = json.loads((out / "report.json").read_text())
+    part = read_script_file(out / "part.py")
+    whole = report["input_cells"]["whole"]
+    assert any(isinstance(h.surface, Plane) for c in part.cells[:whole] for h in c.halfspaces)
+    assert len(part.cells) > whole
+    checked = check_cells(part.cells)
+    assert checked.cells_valid and checked.overlap_free and checked.connected

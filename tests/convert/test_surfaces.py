@@ -10,6 +10,8 @@ from csgpt.convert.runner import convert_all, read_manifest
 from csgpt.convert.step_file import read_step, unsupported_faces
 from csgpt.csg import Cell, Halfspace, Part, XPlane, YPlane, ZCylinder, ZPlane
 from csgpt.csg.surfaces import Plane
+from csgpt.csg.volume import cell_volume
+from csgpt.errors import CsgptError
 from csgpt.script import Limits, read_script_file
 from tests.helpers import needs_freecad, shared_data
 
@@ -128,3 +130,21 @@ def test_the_command_line_takes_the_filter_and_names_bad_flags():
     assert options_from(parser.parse_args(["--surfaces", "planes"])) == ConvertOptions(surfaces="planes")
     with pytest.raises(SystemExit, match="--max-cells must be at most 1000.*; --time-limit must be positive"):
         options_from(parser.parse_args(["--max-cells", "5000", "--time-limit", "0"]))
+
+
+def test_a_part_read_for_completion_keeps_its_chamfer(steps):
+    """``csgpt complete``, ``edit`` and ``serve`` read a STEP file under the planes filter."""
+    needs_freecad()
+    from csgpt.complete.inputs import read_input
+
+    script = read_input(steps["chamfered"])
+    assert any(isinstance(h.surface, Plane) for c in script.cells for h in c.halfspaces)
+    assert sum(cell_volume(c) for c in script.cells) == pytest.approx(CHAMFERED_VOLUME, rel=1e-6)
+
+
+def test_a_part_read_for_completion_with_a_cone_is_refused_saying_what_to_do(steps):
+    needs_freecad()
+    from csgpt.complete.inputs import read_input
+
+    with pytest.raises(CsgptError, match=r"did not convert \(unsupported_surface: cone\): csgpt takes planes, tilted"):
+        read_input(steps["cone"])
