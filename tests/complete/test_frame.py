@@ -61,3 +61,36 @@ def test_a_turned_cell_is_written_with_its_planes_in_x_y_z_order_lowest_first():
     assert set(ordered.halfspaces) == set(turned.halfspaces)
     planes = [(h.surface.axis, h.surface.offset) for h in ordered.halfspaces]
     assert planes == sorted(planes) and [a for a, _ in planes] == [0, 0, 1, 1, 2, 2]
+
+
+@pytest.mark.parametrize("side", range(6))
+def test_the_box_shown_for_the_part_is_a_whole_number_of_mm_deep_below_the_face_in_the_frame(side):
+    """ENVELOPE's top (z = 35.17966, 45 x 6.35 mm) in the frame is at 35.17966 before: GEOUNED's decimals."""
+    from csgpt.complete.frame import face_scale, standing_box
+
+    face = ENVELOPE.halfspaces[side]
+    scale = face_scale(ENVELOPE, face)
+    shown = standing_box(ENVELOPE, face, scale)
+    assert face in shown.halfspaces  # the face stays a side of the box, the part's own plane
+    (turned,) = face_frame(shown, face, (LOWER, UPPER), scale).into([shown])
+    lo, hi = bounding_box([turned])
+    assert lo == [0.0, 0.0, 0.0] and hi[2] == round(hi[2]) >= 1
+    e_lo, e_hi = bounding_box([ENVELOPE])
+    axis = face.surface.axis
+    longest = max(e_hi[a] - e_lo[a] for a in range(3) if a != axis)
+    assert hi[2] <= round(min(e_hi[axis] - e_lo[axis], longest) * scale) + 1e-9  # no deeper than the face is long
+
+
+def test_a_pillar_is_shown_as_a_block_no_deeper_than_its_top_face_is_long():
+    """The top of a pin 0.6 x 0.6 mm, 8 mm high: scaled by 32 (the most), 19.2 mm square, shown 19 deep, not 256."""
+    from csgpt.complete.frame import face_scale, standing_box
+
+    pin = box((0.2, 0.2, -3.0), (0.8, 0.8, 5.0))
+    top = pin.halfspaces[5]
+    scale = face_scale(pin, top)
+    assert scale == 32.0
+    shown = standing_box(pin, top, scale)
+    frame = face_frame(shown, top, [pin], scale)
+    (in_frame,) = frame.into([shown])
+    assert bounding_box([in_frame])[1][2] == 19.0
+    assert bounding_box(frame.inside)[0][2] < 0  # the pin itself, which candidates are checked against, reaches below

@@ -185,7 +185,7 @@ def test_a_real_part_is_built_on_at_the_top_face_picked_not_beside_it(tmp_path):
 def test_a_chamfered_step_part_is_completed_with_its_tilted_planes(tmp_path, capsys):
     """A part with chamfers and a wedge (tilted planes), as a STEP file a user brings: converted
     with its chamfers kept, refused without surfaces naming the face to build on (its bottom: the
-    wedge leaves it no top face), completed at that face."""
+    wedge leaves it no top face), completed at that face, prompted as the box of the cells under it."""
     import re
 
     from csgpt.cad.checks import check_cells
@@ -211,6 +211,7 @@ def test_a_chamfered_step_part_is_completed_with_its_tilted_planes(tmp_path, cap
     report = json.loads((out / "report.json").read_text())
     part = read_script_file(out / "part.py")
     whole = report["input_cells"]["whole"]
+    assert report["input_cells"]["prompted"] == 1 < whole  # its box under the face: tilted planes are not prompted
     assert any(isinstance(h.surface, Plane) for c in part.cells[:whole] for h in c.halfspaces)
     assert len(part.cells) > whole
     checked = check_cells(part.cells)

@@ -315,3 +315,19 @@ def test_the_input_side_of_a_face_built_on_is_forbidden_and_a_step_that_takes_it
     assert _step_problem(step, context)[0] is None
     problem, _ = _step_problem(step, context, closed)
     assert problem is not None and "built beside the faces: C2 takes -S6" in problem.reason
+
+
+def test_a_step_under_the_face_built_on_is_rejected_though_it_takes_no_input_side():
+    """Beside the plate from z = 0 to z = 9, bounded by S5 and S8, not S6: under the top face all the same."""
+    from csgpt.complete.stepwise import _step_problem
+    from csgpt.script.reuse import input_sides
+
+    context = read_script(PLATE)
+    closed = input_sides(context.cells, context.reuse)
+    step = NEW + "C2 = openmc.Cell(region=+S2 & -S9 & +S3 & -S4 & +S5 & -S8)\n"
+    assert _step_problem(step, context)[0] is None
+    problem, _ = _step_problem(step, context, closed)
+    assert problem is not None
+    assert problem.reason == "it is built under the faces: C2 has 500 mm^3 on the input's side (-S6)"
+    above = NEW + "C2 = openmc.Cell(region=+S1 & -S9 & +S3 & -S4 & +S6 & -S8)\n"  # overhangs, all above z = 5
+    assert _step_problem(above, context, closed)[0] is None

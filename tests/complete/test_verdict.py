@@ -104,6 +104,11 @@ def test_a_completion_built_on_the_faces_may_not_take_the_input_side_of_one():
     assert not verdict.passed and verdict.checks["reuse_used"] is False
     assert verdict.problems == ("it is built beside the faces, not on them: C2 takes -S6, the input's side",)
     assert judge(on_top, plate, plate.reuse, closed=closed).passed
+    under = on_top + "S8 = openmc.XPlane(x0=20.0)\nC3 = openmc.Cell(region=+S2 & -S8 & +S3 & -S4 & +S5 & -S7)\n"
+    assert judge(under, plate, plate.reuse).passed  # a step beside the plate, from its foot to above the top
+    verdict = judge(under, plate, plate.reuse, closed=closed)
+    assert not verdict.passed and verdict.checks["reuse_used"] is False
+    assert verdict.problems == ("it is built under the faces, not on them: C3 has 500 mm^3 on the input's side (-S6)",)
 
 
 def test_a_cell_of_infinite_volume_is_unbounded_whatever_the_kernel_says_of_its_bounds():

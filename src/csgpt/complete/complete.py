@@ -26,7 +26,7 @@ from typing import Any
 
 from csgpt.annotate.following import read_text, text_following_cells
 from csgpt.complete.budget import Deadline, Progress, ProgressCallback
-from csgpt.complete.frame import Frame, face_frame, in_axis_order
+from csgpt.complete.frame import Frame, face_frame, face_scale, in_axis_order, standing_box
 from csgpt.complete.grammar import GrammarLimits
 from csgpt.complete.inputs import (
     STEP_SUFFIXES,
@@ -46,7 +46,7 @@ from csgpt.complete.verdict import CHECKS, Verdict, judge
 from csgpt.csg.aligned import bounding_box
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.shapes import box
-from csgpt.csg.surfaces import AxisPlane, Surface
+from csgpt.csg.surfaces import AxisPlane, Plane, Surface
 from csgpt.errors import CsgptError
 from csgpt.script import Script, write_pair
 from csgpt.script.reuse import input_sides
@@ -373,7 +373,8 @@ def _model(model: LoadedModel | str | Path | None, text: str | None, say: Progre
 
 def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Prompt:
     """The prompt made short enough to leave the completion
-    :data:`~csgpt.complete.settings.FIT_ROOM` tokens, when the whole input leaves fewer (else as it is).
+    :data:`~csgpt.complete.settings.FIT_ROOM` tokens, when the whole input leaves fewer, or made of
+    the box below (only) when the input has tilted planes; else as it is.
 
     Built on faces (``prompt.closed``) that are sides of the box of the cells under them, it is
     that box (:func:`~csgpt.complete.inputs.face_envelope`) in the model's frame (see
@@ -388,9 +389,14 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
         return loaded.context_length - len(encode_prompt(loaded.tokenizer, p.input_script, p.text))
 
     whole, whole_room = prompt.script, room(prompt)
-    if whole_room >= FIT_ROOM or len(whole.cells) == 1:
+    if len(whole.cells) == 1 or (whole_room >= FIT_ROOM and not _tilted(whole)):
         return prompt
-    short = f"the whole input leaves the completion {max(whole_room, 0)} of the model's {loaded.context_length} tokens"
+    if whole_room >= FIT_ROOM:
+        short = "its cells have tilted planes, which the model has seldom seen in a prompt"
+    else:
+        short = (
+            f"the whole input leaves the completion {max(whole_room, 0)} of the model's {loaded.context_length} tokens"
+        )
 
     def shown(part: Script) -> _Prompt:
         script, input_script = prompted_input(part, part.reuse, "<input>")
@@ -401,15 +407,13 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
     envelope = face_envelope(whole, prompt.reuse, prompt.closed) if prompt.closed else None
     if envelope is not None and room(boxed := _in_frame(prompt, envelope)) >= FIT_ROOM:
         scale = boxed.frame.scale if boxed.frame else 1.0
-        face = _name(prompt, prompt.reuse[0])
-        scaled = f" and scaled by {scale:g}" if scale != 1 else ""
-        say(
-            Progress(
-                f"prompting the box of the input's cells under the faces to build on, turned so that {face} is "
-                f"its top{scaled}: {short}"
-            )
-        )
+        face = next(h for h in prompt.closed if h.surface == prompt.reuse[0])
+        turned = "" if _on_top(face) else f", turned so that {_name(prompt, face.surface)} is its top"
+        scaled = f", scaled by {scale:g}" if scale != 1 else ""
+        say(Progress(f"prompting the box of the input's cells under the faces to build on{turned}{scaled}: {short}"))
         return boxed
+    if whole_room >= FIT_ROOM:
+        return prompt  # it fits: tilted planes are no reason to show fewer cells
 
     best, lo, hi = None, 1, len(whole.cells) - 1
     while lo <= hi:  # fewer cells, shorter prompt: the most that leave the room
@@ -430,12 +434,20 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
     return best
 
 
+def _tilted(script: Script) -> bool:
+    """Whether a cell of the script has a tilted plane (GEOUNED cuts chamfered parts with them)."""
+    return any(isinstance(h.surface, Plane) for c in script.cells for h in c.halfspaces)
+
+
 def _in_frame(prompt: _Prompt, envelope: Script) -> _Prompt:
     """The prompt of the box that stands for the input, in the frame of the first face to build on
     (:func:`~csgpt.complete.frame.face_frame`); checked against the whole input in that frame."""
     (envelope_box,) = envelope.cells
     face = next(h for h in prompt.closed if h.surface == prompt.reuse[0])
-    return _framed(prompt, face_frame(envelope_box, face, prompt.script.cells), envelope.cells)
+    scale, axis = face_scale(envelope_box, face), getattr(face.surface, "axis", None)
+    parallel = any(isinstance(s, AxisPlane) and s.axis == axis for s in prompt.reuse[1:])
+    shown = envelope_box if parallel else standing_box(envelope_box, face, scale)  # both faces stay its sides
+    return _framed(prompt, face_frame(shown, face, prompt.script.cells, scale), [shown])
 
 
 def _turned(prompt: _Prompt, say: ProgressCallback) -> _Prompt:
@@ -447,11 +459,16 @@ def _turned(prompt: _Prompt, say: ProgressCallback) -> _Prompt:
         return prompt
     axis, top = face.surface.axis, face.sense < 0
     lo, hi = bounding_box(prompt.script.cells)
-    if (axis == 2 and top) or face.surface.offset != (hi if top else lo)[axis]:
+    if _on_top(face) or face.surface.offset != (hi if top else lo)[axis]:
         return prompt  # a top face, or a face inside the part
     frame = face_frame(box(tuple(lo), tuple(hi)), face, prompt.script.cells, scale=1.0)
     say(Progress(f"prompting the input turned so that {_name(prompt, prompt.reuse[0])} is its top"))
     return _framed(prompt, frame, prompt.script.cells)
+
+
+def _on_top(face: Halfspace) -> bool:
+    """Whether the face is a top face: a z plane with the input below it."""
+    return isinstance(face.surface, AxisPlane) and face.surface.axis == 2 and face.sense < 0
 
 
 def _framed(prompt: _Prompt, frame: Frame, cells: Sequence[Cell]) -> _Prompt:

@@ -6,7 +6,8 @@ blocks) or 300: under a bottom face the model would have to write coordinates be
 no training part has, and on a 10 mm block it writes a plate 60 mm high. So the box that stands
 for a part too long to prompt (:func:`csgpt.complete.inputs.face_envelope`) is prompted in a
 frame of its own: the face's outward normal turned to +z, the box scaled by a power of two so
-that the face is about :data:`SIZE` across, and moved to the origin. The candidates are checked
+that the face is about :data:`SIZE` across, and moved to the origin, a whole number of mm deep
+below the face (:func:`standing_box`). The candidates are checked
 there against the whole part in the same frame, and the answer is mapped back: the part's own
 surfaces to themselves exactly, new ones through the inverse map. In the frame the planes are
 rounded as the script format writes them (6 decimals), so that the prompt, written and read
@@ -19,13 +20,14 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+from csgpt.csg import shapes
 from csgpt.csg.aligned import bounding_box
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import AxisPlane, Surface, other_axes
 from csgpt.csg.transform import Symmetry, map_cells
 from csgpt.script.writer import DECIMALS, canonical_surface
 
-__all__ = ["SIZE", "Frame", "face_frame", "in_axis_order"]
+__all__ = ["SIZE", "Frame", "face_frame", "face_scale", "in_axis_order", "standing_box"]
 
 SIZE = 40.0
 """The longest side, in mm, that the face to build on is scaled to in the frame (to within a
@@ -123,11 +125,38 @@ def face_frame(box: Cell, face: Halfspace, part: Sequence[Cell], scale: float | 
     perm[u], perm[v], perm[up] = 0, 1, 2
     signs = [1, 1, 1]
     signs[up] = 1 if face.sense < 0 else -1  # the box below its top face: z < top
-    lo, hi = bounding_box([box])
-    longest = max(hi[u] - lo[u], hi[v] - lo[v])  # the face's: what is built on it is about as wide
     if scale is None:
-        scale = 2.0 ** max(-MOST_DOUBLINGS, min(MOST_DOUBLINGS, round(math.log2(SIZE / longest))))
+        scale = face_scale(box, face)
     symmetry: Symmetry = (tuple(perm), tuple(signs))  # type: ignore[assignment]
     (turned,) = map_cells([box], symmetry, (0.0, 0.0, 0.0), scale)
     t_lo, _ = bounding_box([turned])
     return Frame(symmetry, scale, (-t_lo[0], -t_lo[1], -t_lo[2]), tuple(part))
+
+
+def face_scale(box: Cell, face: Halfspace) -> float:
+    """The power of two that makes ``face`` (a side plane of ``box``) about :data:`SIZE` across."""
+    assert isinstance(face.surface, AxisPlane)
+    lo, hi = bounding_box([box])
+    longest = max(hi[a] - lo[a] for a in other_axes(face.surface.axis))  # what is built on it is about as wide
+    return 2.0 ** max(-MOST_DOUBLINGS, min(MOST_DOUBLINGS, round(math.log2(SIZE / longest))))
+
+
+def standing_box(box: Cell, face: Halfspace, scale: float) -> Cell:
+    """``box`` with its side opposite ``face`` moved so that, scaled by ``scale``, the box is a
+    whole number of mm deep below the face (at least 1), and at most as deep as the face is long.
+
+    The box stands for the part in a prompt; the part itself is what candidates are checked
+    against. The model, shown a top face at a height such as 25.933336 (GEOUNED's decimals), writes
+    cells from the foot of the box up beside it, as GEOUNED's cells continue one another; at 26 it
+    builds on the face. Shown a pillar (the top of a pin standing up), it does the same.
+    """
+    assert isinstance(face.surface, AxisPlane)
+    up, top = face.surface.axis, face.surface.offset
+    lo, hi = bounding_box([box])
+    longest = max(hi[a] - lo[a] for a in other_axes(up))
+    depth = max(1, round(min(hi[up] - lo[up], longest) * scale)) / scale
+    if face.sense < 0:  # the box below the face: the face is its high side
+        lo[up] = top - depth
+    else:
+        hi[up] = top + depth
+    return shapes.box(tuple(lo), tuple(hi))

@@ -42,7 +42,7 @@ from csgpt.complete.budget import Deadline, Progress, ProgressCallback
 from csgpt.complete.guard import CellTokens, ReferenceGuard
 from csgpt.complete.model import LoadedModel
 from csgpt.complete.sampling import FREE, NOT_YET, NOW, Sample, sample_completions
-from csgpt.complete.verdict import cell_fault, side_problem
+from csgpt.complete.verdict import cell_fault, side_problem, under_faces, under_problem
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import Surface
 from csgpt.errors import CsgptError, ScriptError
@@ -174,7 +174,8 @@ def _step_problem(
     The cell follows ``part``'s cells (None: the context's) and the completion's cells before it.
 
     It is unsound too when it takes a ``closed`` half-space (the guard forbids them as it is
-    written; a cell the guard could not read is caught here).
+    written; a cell the guard could not read is caught here), or when it lies in all of them at
+    once: under the faces it is to be built on (:func:`~csgpt.complete.verdict.under_faces`).
 
     A cell the checks fail on (a :class:`~csgpt.errors.GeometryError` of the CAD kernel) is a
     problem of that cell, not of the run.
@@ -194,7 +195,12 @@ def _step_problem(
         fault = cell_fault(cell, before)
     except CsgptError as e:
         return StepProblem(f"its cell cannot be checked: {e}", unjudged=True), script
-    return (StepProblem(str(fault)) if fault else None), script
+    if fault:
+        return StepProblem(str(fault)), script
+    under = under_faces([cell], closed)
+    if under:
+        return StepProblem(f"it is built under the faces: {under_problem(under, closed, context, len(before))}"), script
+    return None, script
 
 
 def _defined_again(script: Script, context: Script) -> str | None:

@@ -16,11 +16,23 @@ from typing import Any, Literal
 from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.surfaces import Surface
+from csgpt.csg.volume import cell_volume
 from csgpt.errors import CsgptError, ScriptError
 from csgpt.script import Script, read_completion
 from csgpt.script.reuse import off_side, unused_surfaces
 
-__all__ = ["CHECKS", "CellFault", "FaultKind", "Verdict", "cell_fault", "judge", "near_cells", "side_problem"]
+__all__ = [
+    "CHECKS",
+    "CellFault",
+    "FaultKind",
+    "Verdict",
+    "cell_fault",
+    "judge",
+    "near_cells",
+    "side_problem",
+    "under_faces",
+    "under_problem",
+]
 
 CHECKS = ("parses", "cells_valid", "overlap_free", "connected", "reuse_used")
 """What a candidate is checked for, in the order the checks run."""
@@ -106,11 +118,16 @@ def judge(
         problems.append(f"cells {', '.join(loose)} do not touch the input")
     unused = [_names(context).get(s, "?") for s in unused_surfaces(script.cells, reuse)]
     beside = off_side(script.cells, closed)
-    checks["reuse_used"] = not unused and not beside
+    under = under_faces(script.cells, closed)
+    checks["reuse_used"] = not unused and not beside and not under
     if unused:
         problems.append(f"it does not use {', '.join(unused)} of the reuse line")
     if beside:
         problems.append(f"it is built beside the faces, not on them: {side_problem(beside, context, len(whole))}")
+    elif under:
+        problems.append(
+            f"it is built under the faces, not on them: {under_problem(under, closed, context, len(whole))}"
+        )
     return Verdict(script, checks, tuple(problems))
 
 
@@ -142,6 +159,35 @@ def side_problem(beside: Sequence[tuple[int, Halfspace]], context: Script, first
     return ", ".join(
         f"C{first + i + 1} takes {sign[h.sense]}{names.get(h.surface, '?')}, the input's side" for i, h in beside
     )
+
+
+def under_faces(cells: Sequence[Cell], closed: Collection[Halfspace]) -> list[tuple[int, float]]:
+    """The cells (by index) with volume on the input's side of every face built on at once (in all
+    the ``closed`` half-spaces), each with that volume.
+
+    A cell that takes none of the closed half-spaces may still lie there: under a top face, beside
+    the part, when it does not touch the face at all. Built on a top face, every cell lies above
+    it; on a top and a side face, each lies above the top or beyond the side. A cell the exact
+    core does not read (a general cylinder) is not judged.
+    """
+    if not closed:
+        return []
+    under = Cell(tuple(closed))
+    found = []
+    for i, cell in enumerate(cells):
+        both = cell & under
+        if both.core_supported and (volume := cell_volume(both)) > tolerances.VOLUME:
+            found.append((i, volume))
+    return found
+
+
+def under_problem(
+    under: Sequence[tuple[int, float]], closed: Collection[Halfspace], context: Script, first: int
+) -> str:
+    """Which cells lie on the input's side of the faces, and how much (``first`` as in :func:`side_problem`)."""
+    names = _names(context)
+    sides = " and ".join(sorted(f"{'+' if h.sense > 0 else '-'}{names.get(h.surface, '?')}" for h in closed))
+    return ", ".join(f"C{first + i + 1} has {v:.4g} mm^3 on the input's side ({sides})" for i, v in under)
 
 
 FaultKind = Literal["unbounded", "empty", "overlap", "apart"]
@@ -186,7 +232,7 @@ def cell_fault(cell: Cell, before: Sequence[Cell]) -> CellFault | None:
         return _kernel_fault(cell, before)
     from csgpt.csg.aligned import align
     from csgpt.csg.contact import boxes_touch, contact_area
-    from csgpt.csg.volume import cell_volume, is_bounded, overlap_volume
+    from csgpt.csg.volume import is_bounded, overlap_volume
     from csgpt.csg.work import MAX_WORK, bounded, check_cylinder_counts
 
     check_cylinder_counts([cell])
