@@ -1,14 +1,14 @@
-"""Complete the plain inputs of examples/simple/ (a box, a plate with a hole, a cylinder) and time it.
+"""Complete the plain inputs of examples/simple/ (a box, an upright plate, a plate with a hole, a cylinder).
 
     python bench/simple_inputs.py [--model DIR] [--seeds 5] [--time-limit 60] [-o build/simple-inputs]
         [--json FILE] [INPUT.py ...]
 
-Each input is completed once per seed with the default settings (8 candidates, the default time
-limit). For each input it prints how many seeds gave a completion that passed every check, the
-median and largest seconds, and the offline describer's note of each passed completion (what a
-designer would see: "cylindrical boss on top", or a cluttered list). The best completion of each
-seed is written to ``<out>/<input>-<seed>/`` with its picture. Run it alone: another job on the
-cores makes the seconds meaningless.
+Each input is completed once per seed with the CLI's settings (8 candidates, the default time
+limit, the prompt fitted and the answer built on the faces). For each input it prints how many
+seeds gave a completion that passed every check, the median and largest seconds, and the offline
+describer's note of each passed completion (what a designer would see: "cylindrical boss on top",
+or a cluttered list). The best completion of each seed is written to ``<out>/<input>-<seed>/`` with
+its picture. Run it alone: another job on the cores makes the seconds meaningless.
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ def run(inputs: list[Path], model: str | None, seeds: int, time_limit: float, ou
         seconds, notes = [], []
         for seed in range(seeds):
             start = time.perf_counter()
-            result = complete(path, model=loaded, seed=seed, time_limit=time_limit)
+            result = complete(path, model=loaded, seed=seed, time_limit=time_limit, fit=True, on_faces=True)
             seconds.append(time.perf_counter() - start)
             if result.best is not None:
                 notes.append(describe(result.part_input_cells, result.cells))

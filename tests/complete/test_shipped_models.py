@@ -63,12 +63,13 @@ def test_the_default_model_completes_the_stud_plate_example():
     assert all(result.checks.values()) and len(result.cells) >= 1
 
 
-SIMPLE_INPUTS = ("box.py", "plate_with_hole.py", "cylinder.py")
+SIMPLE_INPUTS = ("box.py", "upright_plate.py", "plate_with_hole.py", "cylinder.py")
 
 
 @pytest.mark.parametrize("name", SIMPLE_INPUTS)
 def test_the_default_model_completes_a_simple_input(name):
-    """A box, a plate with a through hole, a cylinder, each with one face to build on (examples/simple).
+    """A box, an upright plate, a plate with a through hole, a cylinder, each with one face to build
+    on (examples/simple), with the CLI's settings.
 
     Their speed is measured by bench/simple_inputs.py, not here.
     """
@@ -78,7 +79,7 @@ def test_the_default_model_completes_a_simple_input(name):
 
     example = Path(__file__).resolve().parents[2] / "examples" / "simple" / name
     for seed in range(3):  # a sampled model may miss on one seed
-        result = complete(example, seed=seed)
+        result = complete(example, seed=seed, fit=True, on_faces=True)
         if result.best is not None:
             break
     assert result.best is not None, result.why_none()
@@ -214,5 +215,34 @@ def test_a_chamfered_step_part_is_completed_with_its_tilted_planes(tmp_path, cap
     assert report["input_cells"]["prompted"] == 1 < whole  # its box under the face: tilted planes are not prompted
     assert any(isinstance(h.surface, Plane) for c in part.cells[:whole] for h in c.halfspaces)
     assert len(part.cells) > whole
+    checked = check_cells(part.cells)
+    assert checked.cells_valid and checked.overlap_free and checked.connected
+
+
+def test_an_upright_plate_is_built_on_at_its_top_as_a_block(tmp_path, capsys):
+    """The upright plate of examples/simple (40 x 10 x 120 mm) at its top face, through the CLI:
+    shown as a block 40 mm deep in the model's frame (shown the plate, the model wrote cells from
+    its foot up beside it, and 2 of 3 seeds found no answer in 60 s), the answer on the top face,
+    the whole written as one sound part."""
+    from pathlib import Path
+
+    from csgpt.cad.checks import check_cells
+    from csgpt.cli import main
+    from csgpt.csg.aligned import bounding_box
+    from csgpt.script import read_script_file
+
+    plate = Path(__file__).resolve().parents[2] / "examples" / "simple" / "upright_plate.py"
+    for seed in range(3):
+        out = tmp_path / f"seed-{seed}"
+        status = main(["complete", str(plate), "--seed", str(seed), "-o", str(out), "--no-render", "--no-step"])
+        if status == 0:
+            break
+    assert status == 0
+    assert "prompting the box of the input's cells under the faces to build on: the box is deeper" in (
+        capsys.readouterr().err
+    )
+    assert "S6 = openmc.ZPlane(z0=40.0)" in (out / "input.py").read_text()  # 40 mm deep, not 120
+    part = read_script_file(out / "part.py")
+    assert bounding_box(part.cells[1:])[0][2] >= 120.0 - 1e-6  # on the top face, not beside the plate
     checked = check_cells(part.cells)
     assert checked.cells_valid and checked.overlap_free and checked.connected

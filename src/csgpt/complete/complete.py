@@ -374,7 +374,8 @@ def _model(model: LoadedModel | str | Path | None, text: str | None, say: Progre
 def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Prompt:
     """The prompt made short enough to leave the completion
     :data:`~csgpt.complete.settings.FIT_ROOM` tokens, when the whole input leaves fewer, or made of
-    the box below (only) when the input has tilted planes; else as it is.
+    the box below (only) when the input has tilted planes or is one box that the frame shows
+    otherwise (:func:`_odd_box`); else as it is.
 
     Built on faces (``prompt.closed``) that are sides of the box of the cells under them, it is
     that box (:func:`~csgpt.complete.inputs.face_envelope`) in the model's frame (see
@@ -389,14 +390,18 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
         return loaded.context_length - len(encode_prompt(loaded.tokenizer, p.input_script, p.text))
 
     whole, whole_room = prompt.script, room(prompt)
-    if len(whole.cells) == 1 or (whole_room >= FIT_ROOM and not _tilted(whole)):
-        return prompt
-    if whole_room >= FIT_ROOM:
-        short = "its cells have tilted planes, which the model has seldom seen in a prompt"
-    else:
+    if len(whole.cells) == 1:
+        if not _odd_box(prompt):
+            return prompt
+        short = "the box is deeper below the face than the face is long, or not a whole number of mm deep"
+    elif whole_room < FIT_ROOM:
         short = (
             f"the whole input leaves the completion {max(whole_room, 0)} of the model's {loaded.context_length} tokens"
         )
+    elif _tilted(whole):
+        short = "its cells have tilted planes, which the model has seldom seen in a prompt"
+    else:
+        return prompt
 
     def shown(part: Script) -> _Prompt:
         script, input_script = prompted_input(part, part.reuse, "<input>")
@@ -432,6 +437,18 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
         )
     )
     return best
+
+
+def _odd_box(prompt: _Prompt) -> bool:
+    """Whether the input is one box, built on at one of its faces, that is shown otherwise in the
+    model's frame (:func:`~csgpt.complete.frame.standing_box`): a post built on at its end, or a
+    block of GEOUNED's decimals."""
+    (cell,) = prompt.script.cells
+    face = next((h for h in prompt.closed if h.surface == prompt.reuse[0]), None)
+    if face is None or len(cell.halfspaces) != 6 or not all(isinstance(s, AxisPlane) for s in cell.surfaces):
+        return False
+    shown = standing_box(cell, face, face_scale(cell, face))
+    return bounding_box([shown]) != bounding_box([cell])
 
 
 def _tilted(script: Script) -> bool:
