@@ -94,3 +94,30 @@ def test_a_pillar_is_shown_as_a_block_no_deeper_than_its_top_face_is_long():
     (in_frame,) = frame.into([shown])
     assert bounding_box([in_frame])[1][2] == 19.0
     assert bounding_box(frame.inside)[0][2] < 0  # the pin itself, which candidates are checked against, reaches below
+
+
+@pytest.mark.parametrize("side", range(6))
+def test_the_box_shown_for_the_part_is_a_whole_number_of_mm_across_the_face_in_the_frame(side):
+    """ENVELOPE's top is 44.971418 x 6.35 mm: shown 45 x 6 (scaled by 1), its planes to build on where they are."""
+    from csgpt.complete.frame import face_scale, standing_box, whole_sides
+
+    face = ENVELOPE.halfspaces[side]
+    scale = face_scale(ENVELOPE, face)
+    stood = standing_box(ENVELOPE, face, scale)
+    shown = whole_sides(stood, face, scale)
+    assert face in shown.halfspaces
+    (turned,) = face_frame(shown, face, (LOWER, UPPER), scale).into([shown])
+    lo, hi = bounding_box([turned])
+    assert lo == [0.0, 0.0, 0.0] and all(v == round(v) >= 1 for v in hi)
+    kept = [h.surface for h in stood.halfspaces if h.surface.axis != face.surface.axis]
+    assert set(whole_sides(stood, face, scale, keep=kept).halfspaces) == set(stood.halfspaces)  # nothing to move
+
+
+def test_a_side_to_build_on_stays_and_the_side_across_from_it_moves():
+    from csgpt.complete.frame import whole_sides
+
+    block = box((0.0, 0.0, 0.0), (31.739988, 12.304512, 17.933336))
+    top, plus_x = block.halfspaces[5], block.halfspaces[1]
+    assert bounding_box([whole_sides(block, top, 1.0)]) == ([0.0, 0.0, 0.0], [32.0, 12.0, 17.933336])
+    lo, hi = bounding_box([whole_sides(block, top, 1.0, keep=[plus_x.surface])])
+    assert hi[0] == 31.739988 and lo[0] == pytest.approx(31.739988 - 32.0)

@@ -246,3 +246,34 @@ def test_an_upright_plate_is_built_on_at_its_top_as_a_block(tmp_path, capsys):
     assert bounding_box(part.cells[1:])[0][2] >= 120.0 - 1e-6  # on the top face, not beside the plate
     checked = check_cells(part.cells)
     assert checked.cells_valid and checked.overlap_free and checked.connected
+
+
+def test_a_block_of_geouneds_decimals_is_shown_whole_and_built_on_flush_with_its_sides():
+    """A block 31.739988 x 12.304512 x 17.933336 mm at its top face: the model is shown 32 x 12 x 18,
+    and a side it builds flush with is the block's own plane, not one 0.26 mm beside it."""
+    from csgpt.cad.checks import check_cells
+    from csgpt.complete import complete
+    from csgpt.csg.surfaces import AxisPlane
+    from csgpt.script import read_script
+
+    sides = [("X", 0.0), ("X", 31.739988), ("Y", 0.0), ("Y", 12.304512), ("Z", 0.0), ("Z", 17.933336)]
+    block = read_script(
+        "# reuse: S6\nimport openmc\n"
+        + "".join(f"S{i + 1} = openmc.{k}Plane({k.lower()}0={v})\n" for i, (k, v) in enumerate(sides))
+        + "C1 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S5 & -S6)\n"
+    )
+    for seed in range(3):
+        result = complete(block, seed=seed, fit=True, on_faces=True)
+        if result.best is not None:
+            break
+    assert result.best is not None, result.why_none()
+    shown = [line for line in result.input_script.splitlines() if "Plane(" in line]
+    assert [line.split("=")[-1] for line in shown] == ["0.0)", "32.0)", "0.0)", "12.0)", "0.0)", "18.0)"]
+    (own,) = block.cells
+    planes = {(s.axis, s.offset) for s in own.surfaces}
+    used = [(s.axis, s.offset) for c in result.cells for s in c.surfaces if isinstance(s, AxisPlane)]
+    assert any(p in planes for p in used if p[1] != 0.0 and p != (2, 17.933336))  # flush with a far side
+    near_misses = [p for p in used if p not in planes and any(a == p[0] and abs(o - p[1]) < 0.5 for a, o in planes)]
+    assert not near_misses
+    checked = check_cells((own, *result.cells))
+    assert checked.cells_valid and checked.overlap_free and checked.connected

@@ -26,7 +26,7 @@ from typing import Any
 
 from csgpt.annotate.following import read_text, text_following_cells
 from csgpt.complete.budget import Deadline, Progress, ProgressCallback
-from csgpt.complete.frame import Frame, face_frame, face_scale, in_axis_order, standing_box
+from csgpt.complete.frame import Frame, face_frame, face_scale, in_axis_order, standing_box, whole_sides
 from csgpt.complete.grammar import GrammarLimits
 from csgpt.complete.inputs import (
     STEP_SUFFIXES,
@@ -110,7 +110,8 @@ class Completion:
     """The result of :func:`complete`.
 
     Attributes:
-        input: the input part as prompted (named as in ``input_script``).
+        input: the input part as prompted (named as in ``input_script``; a box shown a whole
+            number of mm across has its planes where they are here).
         input_script: the input script the prompt was made of, with its reuse line.
         reuse: the surfaces the completion had to use.
         text: the text of the prompt, if any.
@@ -447,7 +448,8 @@ def _odd_box(prompt: _Prompt) -> bool:
     face = next((h for h in prompt.closed if h.surface == prompt.reuse[0]), None)
     if face is None or len(cell.halfspaces) != 6 or not all(isinstance(s, AxisPlane) for s in cell.surfaces):
         return False
-    shown = standing_box(cell, face, face_scale(cell, face))
+    scale = face_scale(cell, face)
+    shown = whole_sides(standing_box(cell, face, scale), face, scale, prompt.reuse)
     return bounding_box([shown]) != bounding_box([cell])
 
 
@@ -458,13 +460,20 @@ def _tilted(script: Script) -> bool:
 
 def _in_frame(prompt: _Prompt, envelope: Script) -> _Prompt:
     """The prompt of the box that stands for the input, in the frame of the first face to build on
-    (:func:`~csgpt.complete.frame.face_frame`); checked against the whole input in that frame."""
+    (:func:`~csgpt.complete.frame.face_frame`); checked against the whole input in that frame.
+
+    The box is shown a whole number of mm deep and across (:func:`~csgpt.complete.frame.standing_box`,
+    :func:`~csgpt.complete.frame.whole_sides`), while the names of the completion mean the sides
+    of the face as they are: a cell the model writes flush with a side shown at 32 is flush with the
+    part's side at 31.739988, and it is checked so.
+    """
     (envelope_box,) = envelope.cells
     face = next(h for h in prompt.closed if h.surface == prompt.reuse[0])
     scale, axis = face_scale(envelope_box, face), getattr(face.surface, "axis", None)
     parallel = any(isinstance(s, AxisPlane) and s.axis == axis for s in prompt.reuse[1:])
-    shown = envelope_box if parallel else standing_box(envelope_box, face, scale)  # both faces stay its sides
-    return _framed(prompt, face_frame(shown, face, prompt.script.cells, scale), [shown])
+    meant = envelope_box if parallel else standing_box(envelope_box, face, scale)  # both faces stay its sides
+    shown = whole_sides(meant, face, scale, prompt.reuse)
+    return _framed(prompt, face_frame(shown, face, prompt.script.cells, scale), [meant], shown_as=[shown])
 
 
 def _turned(prompt: _Prompt, say: ProgressCallback) -> _Prompt:
@@ -488,12 +497,22 @@ def _on_top(face: Halfspace) -> bool:
     return isinstance(face.surface, AxisPlane) and face.surface.axis == 2 and face.sense < 0
 
 
-def _framed(prompt: _Prompt, frame: Frame, cells: Sequence[Cell]) -> _Prompt:
+def _framed(prompt: _Prompt, frame: Frame, cells: Sequence[Cell], shown_as: Sequence[Cell] | None = None) -> _Prompt:
     """The prompt of ``cells`` (the input's, or a box that stands for it) in ``frame``, their planes
-    in x, y, z order as the training parts wrote them, checked against the whole input in the frame."""
-    shown = tuple(in_axis_order(c) for c in frame.into(cells))
+    in x, y, z order as the training parts wrote them, checked against the whole input in the frame.
+
+    With ``shown_as`` (cells of the same planes at other offsets), the model is shown those, and
+    the names of its completion mean the planes of ``cells``.
+    """
     reuse = tuple(frame.image(s) for s in prompt.reuse)
-    script, input_script = prompted_input(Script(shown, reuse), reuse, "<input>")
+
+    def written(some: Sequence[Cell]) -> tuple[Script, str]:
+        return prompted_input(Script(tuple(in_axis_order(c) for c in frame.into(some)), reuse), reuse, "<input>")
+
+    script, input_script = written(cells)
+    if shown_as is not None:
+        shown, input_script = written(shown_as)
+        assert [type(s) for s in shown.names.values()] == [type(s) for s in script.names.values()]
     return replace(
         prompt,
         script=script,

@@ -27,7 +27,7 @@ from csgpt.csg.surfaces import AxisPlane, Surface, other_axes
 from csgpt.csg.transform import Symmetry, map_cells
 from csgpt.script.writer import DECIMALS, canonical_surface
 
-__all__ = ["SIZE", "Frame", "face_frame", "face_scale", "in_axis_order", "standing_box"]
+__all__ = ["SIZE", "Frame", "face_frame", "face_scale", "in_axis_order", "standing_box", "whole_sides"]
 
 SIZE = 40.0
 """The longest side, in mm, that the face to build on is scaled to in the frame (to within a
@@ -159,4 +159,26 @@ def standing_box(box: Cell, face: Halfspace, scale: float) -> Cell:
         lo[up] = top - depth
     else:
         hi[up] = top + depth
+    return shapes.box(tuple(lo), tuple(hi))
+
+
+def whole_sides(box: Cell, face: Halfspace, scale: float, keep: Sequence[Surface] = ()) -> Cell:
+    """``box`` with the face's sides moved so that, scaled by ``scale``, the face is a whole number
+    of mm long each way (at least 1): its high side moved, or its low one when the high is in ``keep``
+    (surfaces to build on stay where they are; both kept, that way is left as it is).
+
+    Shown a face 31.739988 mm long (GEOUNED's decimals), the model found no cell to build on it
+    in a minute; shown 32, it did. The box shown this way stands for the box as it is, which the
+    completion's names mean and its cells are checked against (see
+    :func:`csgpt.complete.complete._in_frame`).
+    """
+    assert isinstance(face.surface, AxisPlane)
+    lo, hi = bounding_box([box])
+    planes = {(s.axis, s.offset) for s in keep if isinstance(s, AxisPlane)}
+    for a in other_axes(face.surface.axis):
+        length = max(1, round((hi[a] - lo[a]) * scale)) / scale
+        if (a, hi[a]) not in planes:
+            hi[a] = lo[a] + length
+        elif (a, lo[a]) not in planes:
+            lo[a] = hi[a] - length
     return shapes.box(tuple(lo), tuple(hi))
