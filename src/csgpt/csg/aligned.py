@@ -11,6 +11,7 @@ from functools import lru_cache
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.polytope import Tilt, corners, polytope_box
 from csgpt.csg.surfaces import AxisCylinder, AxisPlane, Plane, other_axes
+from csgpt.csg.tolerances import LENGTH
 from csgpt.errors import GeometryError, UnsupportedSurfaceError
 
 __all__ = [
@@ -67,14 +68,19 @@ class AlignedCell:
     @property
     def box(self) -> Box:
         """The bounding box: the plane box clipped by the extent of every inside cylinder and the tilted planes."""
-        if self.tilted:
-            return polytope_box(self.rows)
         lo = [iv[0] for iv in self.planes]
         hi = [iv[1] for iv in self.planes]
         for c in self.inside:
             for axis, centre in zip(other_axes(c.axis), (c.cu, c.cv)):
                 lo[axis] = max(lo[axis], centre - c.r)
                 hi[axis] = min(hi[axis], centre + c.r)
+        if self.tilted:
+            # A corner solved with a tilted plane lands a last bit off the axis plane it lies on
+            # (12.700000000000001 for 12.7): that bound is the plane's, or the part's top face
+            # would not be the top of its box.
+            cut = polytope_box(self.rows)
+            lo = [a if abs(b - a) <= LENGTH else b for a, (b, _) in zip(lo, cut)]
+            hi = [a if abs(b - a) <= LENGTH else b for a, (_, b) in zip(hi, cut)]
         return (lo[0], hi[0]), (lo[1], hi[1]), (lo[2], hi[2])
 
     def extent(self, axis: int) -> tuple[float, float]:
