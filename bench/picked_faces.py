@@ -1,6 +1,7 @@
 """Complete parts at their top face, as a designer picks it, and measure whether the answer is on it.
 
     python bench/picked_faces.py [--real N] [--kicad N] [--seeds 1] [--time-limit 60] [--model DIR] [--json FILE]
+        [--face top|step]
 
 The inputs are the plain ones of examples/simple/ and, where ../shared/data is present, the first
 N real parts of each of its folders (STEP, converted once as ``csgpt complete`` converts them:
@@ -11,7 +12,9 @@ among its files whose STEP text shows tilted planes, no other unsupported face a
 faces: chip packages, connectors, pin headers with chamfered pins. Each is completed at
 the first of its outer faces (:func:`csgpt.complete.inputs.outer_faces`: its top face) with the
 CLI's settings (cut to fit), once with the completion built on the face (``on_faces``) and once
-without, for each seed. For each run it reports whether a candidate passed, the seconds, and
+without, for each seed. With ``--face step``, each is completed instead at a step's lower level
+(:func:`step_face`: a plane inside the part that cells stand on over part of it), where the
+part has one; parts without are left out. For each run it reports whether a candidate passed, the seconds, and
 how much of the completion's volume lies on the far side of the face from the input: the share
 a designer means by "on the top face" (1.0: all of it above). Run it alone: another job on the
 cores makes the seconds meaningless.
@@ -32,6 +35,7 @@ from csgpt.complete import DecodingConfig, complete, load_model
 from csgpt.complete.inputs import outer_faces, read_input
 from csgpt.convert.step_text import scan_step
 from csgpt.csg.cells import Cell
+from csgpt.csg.surfaces import AxisPlane
 from csgpt.csg.volume import cell_volume
 from csgpt.errors import CsgptError
 from csgpt.script import Script
@@ -104,15 +108,38 @@ def share_beyond(result, face) -> float | None:
     return beyond / total if total > 0 else None
 
 
+def step_face(script: Script) -> tuple[str, str, str] | None:
+    """A step's lower level: the first plane (the top faces of z planes first) with input cells on
+    both sides that has an outside side (:func:`csgpt.script.reuse.input_sides`), as
+    (name, side, ``z = 5``); None when the part has none."""
+    found = []
+    for name, plane in script.names.items():
+        if not isinstance(plane, AxisPlane):
+            continue
+        bounded = [c for c in script.cells if plane in c.surfaces]
+        senses = {h.sense for c in bounded for h in c.halfspaces if h.surface == plane}
+        if senses != {-1, 1} or not (sides := input_sides(script.cells, (plane,))):
+            continue
+        (side,) = sides
+        up = plane.axis == 2 and side.sense < 0
+        found.append((not up, name, "top" if up else "level", f"{'xyz'[plane.axis]} = {plane.offset:g}"))
+    return min(found)[1:] if found else None
+
+
 def run(
-    parts: list[tuple[str, Script]], model: str | None, seeds: int, time_limit: float, settings=(False, True)
+    parts: list[tuple[str, Script]],
+    model: str | None,
+    seeds: int,
+    time_limit: float,
+    settings=(False, True),
+    at: str = "top",
 ) -> list[dict]:
     loaded = load_model(model) if model else None
     rows = []
     for name, script in parts:
-        faces = outer_faces(script)
+        faces = outer_faces(script) if at == "top" else [f for f in [step_face(script)] if f]
         if not faces:
-            print(f"{name}: no outer face, skipped")
+            print(f"{name}: no {'outer face' if at == 'top' else 'step'}, skipped")
             continue
         face, side, where = faces[0]
         for on_faces in settings:
@@ -180,9 +207,10 @@ def main() -> None:
     parser.add_argument("--model", help="a model folder (default: the shipped no-text model)")
     parser.add_argument("--json", type=Path, help="write every run here too")
     parser.add_argument("--on-faces-only", action="store_true", help="only the CLI's default, built on the faces")
+    parser.add_argument("--face", choices=("top", "step"), default="top", help="the top face, or a step's level")
     args = parser.parse_args()
     settings = (True,) if args.on_faces_only else (False, True)
-    rows = run(inputs(args.real, args.kicad), args.model, args.seeds, args.time_limit, settings)
+    rows = run(inputs(args.real, args.kicad), args.model, args.seeds, args.time_limit, settings, args.face)
     summary(rows)
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1) + "\n")

@@ -219,6 +219,7 @@ def test_an_input_without_reuse_is_refused_naming_its_outer_faces(no_model):
 
 def test_the_box_of_the_cells_under_faces_to_build_on_stands_for_a_part_at_those_faces():
     from csgpt.complete.inputs import face_envelope
+    from csgpt.csg.cells import Halfspace
     from csgpt.csg.shapes import box
     from csgpt.script import read_script, write_script
     from csgpt.script.reuse import input_sides
@@ -234,7 +235,8 @@ def test_the_box_of_the_cells_under_faces_to_build_on_stands_for_a_part_at_those
     assert envelope(z8) == (block,)  # the top face: the block under it
     assert envelope(x20) == (slab,)  # the +x end: the slab
     assert envelope(z8, x20) == (box((0, 0, 0), (20, 10, 8)),)  # both: the box of both cells
-    assert envelope(z5) is None  # between the two cells: no side
+    assert input_sides(script.cells, (z5,)) == {Halfspace(z5, -1)}  # the block stands on half the slab's top
+    assert envelope(z5) is None  # but the slab's box does not stand for the part there: the block is on it
     cylinder = read_script((Path(__file__).parents[2] / "examples" / "simple" / "cylinder.py").read_text())
     side, top = cylinder.names["S1"], cylinder.names["S3"]
     assert face_envelope(cylinder, (side,), input_sides(cylinder.cells, (side,))) is None  # not a plane

@@ -63,6 +63,23 @@ def test_the_default_model_completes_the_stud_plate_example():
     assert all(result.checks.values()) and len(result.cells) >= 1
 
 
+def test_the_stud_plate_built_on_at_the_plates_top_and_the_studs_top_gets_a_stud_in_line():
+    """With the CLI's settings, as `make demo` runs it: S7 (the studs' top) is the new stud's bound,
+    S4 (the plate's top, studs on part of it) the face it stands on. Seed 1 found nothing before
+    the studs' top could be a bound (every candidate's cell under S7, beside the plate)."""
+    from pathlib import Path
+
+    from csgpt.complete import complete
+    from csgpt.csg.cells import Halfspace
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "stud_plate_base.py"
+    result = complete(example, seed=1, fit=True, on_faces=True)
+    assert result.best is not None, result.why_none()
+    plate_top, studs_top = result.input.names["S4"], result.input.names["S7"]
+    for cell in result.cells:
+        assert Halfspace(plate_top, 1) in cell.halfspaces or Halfspace(studs_top, 1) in cell.halfspaces
+
+
 SIMPLE_INPUTS = ("box.py", "upright_plate.py", "plate_with_hole.py", "cylinder.py")
 
 

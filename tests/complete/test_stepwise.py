@@ -331,3 +331,25 @@ def test_a_step_under_the_face_built_on_is_rejected_though_it_takes_no_input_sid
     assert problem.reason == "it is built under the faces: C2 has 500 mm^3 on the input's side (-S6)"
     above = NEW + "C2 = openmc.Cell(region=+S1 & -S9 & +S3 & -S4 & +S6 & -S8)\n"  # overhangs, all above z = 5
     assert _step_problem(above, context, closed)[0] is None
+
+
+def test_a_stud_beside_the_others_may_take_their_top_as_a_bound_but_not_with_the_plates_inside(model):
+    """The stud plate built on at S4 (the plate's top) and S7 (the studs' top): a new stud takes +S4 and -S7."""
+    from pathlib import Path
+
+    from csgpt.complete.stepwise import _step_problem
+    from csgpt.script.reuse import input_sides
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "stud_plate_base.py"
+    context = read_script(example.read_text())
+    tokens = CellTokens(model.tokenizer)
+    closed = input_sides(context.cells, context.reuse)  # -S4 and -S7
+    guard = ReferenceGuard(tokens, context, [""], [context.cells], closed), tokens
+    pin = "S10 = openmc.ZCylinder(x0=5.0, y0=5.0, r=3.0)\n"
+    assert "7" not in forbidden(guard, pin + "C4 = openmc.Cell(region=+S4 & -S")[0]
+    assert "7" in forbidden(guard, pin + "C4 = openmc.Cell(region=-S4 & -S")[0]  # under the plate's top and the studs'
+    stud = pin + "C4 = openmc.Cell(region=+S4 & -S7 & -S10)\n"
+    assert _step_problem(stud, context, closed)[0] is None
+    ring = pin + "S11 = openmc.ZPlane(z0=6.0)\nC4 = openmc.Cell(region=+S11 & -S7 & -S10)\n"  # stands on no face
+    problem, _ = _step_problem(ring, context, closed)
+    assert problem is not None and "built beside the faces: C4 takes -S7" in problem.reason

@@ -56,3 +56,26 @@ def test_the_input_side_of_a_reuse_surface_is_where_every_input_cell_bounded_by_
     beside = box((10, 0, 0), (20, 10, 8))  # under the top face z = 8, beside the block
     on_top = box((2, 2, 8), (8, 8, 12))
     assert off_side([on_top, beside], sides) == [(1, Halfspace(z8, -1))]
+
+
+def test_a_plate_with_studs_standing_on_it_has_its_top_side_and_a_new_stud_takes_the_studs_top_as_a_bound():
+    from pathlib import Path
+
+    from csgpt.csg.cells import Cell, Halfspace
+    from csgpt.csg.shapes import box
+    from csgpt.csg.surfaces import ZCylinder, ZPlane
+    from csgpt.script import read_script
+    from csgpt.script.reuse import input_sides, off_side
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "stud_plate_base.py"
+    plate = read_script(example.read_text())
+    top, studs_top = Halfspace(plate.names["S4"], -1), Halfspace(plate.names["S7"], -1)  # z < 5, z < 7
+    assert input_sides(plate.cells, plate.reuse) == {top, studs_top}  # the studs cover only some of z = 5
+    pin = Halfspace(ZCylinder(x0=5.0, y0=5.0, r=3.0), -1)
+    stud = Cell((-top, studs_top, pin))  # on the plate's top, up to the studs' top
+    ring = Cell((Halfspace(ZPlane(z0=6.0), 1), studs_top, pin))  # z 6..7: under the studs' top, off the plate
+    assert off_side([stud, ring], {top, studs_top}) == [(1, studs_top)]
+
+    lower, step = box((0, 0, 0), (10, 10, 5)), box((5, 0, 5), (15, 10, 8))  # a step: both sides show faces
+    z5 = lower.halfspaces[5].surface
+    assert input_sides([lower, step], (z5,)) == set()

@@ -277,10 +277,11 @@ def complete(
             input with the completion (:attr:`Completion.whole_input`). Off, a part too long
             for the model is refused.
         on_faces: build on the reuse surfaces as faces, from the side away from the input: no
-            cell may take the input's side of a reuse surface that has the input on one side
-            only (:func:`~csgpt.script.reuse.input_sides`; the top face of a plate is built on
-            from above). Off, a cell may lie beside the input under the surface, as in GEOUNED's
-            training pairs (``csgpt evaluate`` keeps it off: the ground truth does that).
+            cell may take the input's side of a face (:func:`~csgpt.script.reuse.input_sides`;
+            the top face of a plate is built on from above) but as a bound beyond another
+            (:func:`~csgpt.script.reuse.off_side`: a stud on a plate up to the other studs' top).
+            Off, a cell may lie beside the input under the surface, as in GEOUNED's training pairs
+            (``csgpt evaluate`` keeps it off: the ground truth does that).
         **settings: fields of :class:`DecodingConfig` to replace (``num_candidates=4``, ``time_limit=10``).
 
     Returns:

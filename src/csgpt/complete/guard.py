@@ -44,7 +44,8 @@ class ReferenceGuard:
     Where a cell line stands at a reference (``+S`` or ``-S`` and the digits so far), it forbids
     the digits that lead only to half-spaces that may not follow (see :func:`_cuts`: written
     already, emptying the cell's bounding box, or a plane that cuts nothing; ``closed``, the
-    input's side of the faces the completion is built on; and those after
+    input's side of the faces the completion is built on, unless the cell may yet stand beyond
+    another of them (see :func:`csgpt.script.reuse.off_side`, which judges it once written); and those after
     which the cell is lost for what its box shows, see :meth:`_may_become_sound`), and ending
     the reference there when its half-space may not; and, looking one reference ahead, the sign
     tokens after which no half-space may follow. Where the cell could close, it forbids closing
@@ -122,7 +123,7 @@ class ReferenceGuard:
             live = set()
             for n, s in names.items():
                 new = Halfspace(s, sense)
-                if new in written or -new in written or new in self.closed:
+                if new in written or -new in written or self._shut(new, written):
                     continue
                 after = (*written, new)
                 box = _box(after)
@@ -130,6 +131,11 @@ class ReferenceGuard:
                     live.add(n)
             self._live[key] = live
         return self._live[key]
+
+    def _shut(self, new: Halfspace, written: tuple[Halfspace, ...]) -> bool:
+        """Whether ``new`` is the input's side of a face that the cell may no longer take as a bound:
+        it has taken the input's side of every other face, so it can stand beyond none of them."""
+        return new in self.closed and all(h in written for h in self.closed if h != new)
 
     def _may_become_sound(
         self, row: int, halfspaces: tuple[Halfspace, ...], box: Box | None, surfaces: Sequence[Surface]

@@ -153,12 +153,15 @@ def face_envelope(script: Script, reuse: Sequence[Surface], closed: Collection[H
 
     The cells under a face are those that take its ``closed`` half-space (the input's side, see
     :func:`csgpt.script.reuse.input_sides`). None unless every reuse surface is a plane with a
-    closed side, lying on a side of that box: a face inside the part, or a cylinder, has no box
-    of its own to stand for the part.
+    closed side, lying on a side of that box, and no input cell stands on a face: a face inside
+    the part, one with cells on part of it (a step's lower level), or a cylinder, has no box of
+    its own to stand for the part.
     """
     shut = set(closed)
     under = [c for c in script.cells if shut & set(c.halfspaces)]
     if not under or not all(isinstance(s, AxisPlane) and any(h.surface == s for h in shut) for s in reuse):
+        return None
+    if any(-h in c.halfspaces for c in script.cells for h in shut):
         return None
     lo, hi = bounding_box(under)
     if any(b - a <= tolerances.LENGTH for a, b in zip(lo, hi)):

@@ -173,9 +173,10 @@ def _step_problem(
 
     The cell follows ``part``'s cells (None: the context's) and the completion's cells before it.
 
-    It is unsound too when it takes a ``closed`` half-space (the guard forbids them as it is
-    written; a cell the guard could not read is caught here), or when it lies in all of them at
-    once: under the faces it is to be built on (:func:`~csgpt.complete.verdict.under_faces`).
+    It is unsound too when it takes a ``closed`` half-space without standing beyond another
+    closed face (:func:`~csgpt.script.reuse.off_side`; the guard forbids most as it is written),
+    or when it lies in all of them at once: under the faces it is to be built on
+    (:func:`~csgpt.complete.verdict.under_faces`).
 
     A cell the checks fail on (a :class:`~csgpt.errors.GeometryError` of the CAD kernel) is a
     problem of that cell, not of the run.
@@ -255,8 +256,9 @@ def grow_candidates(
         unbeaten: whether an ended candidate with these cells could be beaten only by a likelier
             one (None: every ended candidate; the most likely that passes is the answer). Once one
             such has ended, the candidates already less likely stop: none of them could be chosen.
-        closed: the half-spaces no cell may take (the input's side of the faces the completion is
-            built on, see :func:`csgpt.script.reuse.input_sides`); the guard forbids them.
+        closed: the input's side of the faces the completion is built on (see
+            :func:`csgpt.script.reuse.input_sides`), which a cell takes only as a bound beyond
+            another of them (:func:`csgpt.script.reuse.off_side`).
         part: the input's cells each cell is checked against, when the prompt showed only some
             of them or a box around them (see :func:`csgpt.complete.complete`); None: ``context``'s.
     """

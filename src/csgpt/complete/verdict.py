@@ -76,8 +76,9 @@ def judge(
         context: the input part, as read (its ``names`` are the names the prompt used).
         reuse: the surfaces the completion must use.
         finished: whether the model ended it (False: it ran into the token limit).
-        closed: the half-spaces no cell of it may take (the input's side of the faces it is
-            built on, see :func:`csgpt.script.reuse.input_sides`).
+        closed: the input's side of the faces it is built on (see
+            :func:`csgpt.script.reuse.input_sides`): no cell of it may take one but as a bound
+            beyond another (:func:`csgpt.script.reuse.off_side`), nor lie in all of them.
         part: the input's cells it is checked against when the prompt showed only some of them
             (or a box around them); None: ``context``'s. Only those near it are checked.
     """
