@@ -121,3 +121,39 @@ def test_a_candidate_stuck_again_goes_back_further():
     for _ in range(4):
         row.reject(states[3], "stuck", redraws=100, done=False)
     assert len(row.sample.ids) == 0  # stuck again before getting further: back two more
+
+
+def test_the_time_spent_fitting_the_prompt_counts_against_the_limit(shipped, monkeypatch):
+    """A real part's prompt can take seconds to cut to fit (its cells' contacts): the search gets what is left."""
+    import importlib
+
+    completing = importlib.import_module("csgpt.complete.complete")
+    fitted = completing._fitted
+
+    def slow(prompt, loaded, say):
+        time.sleep(1.5)
+        return fitted(prompt, loaded, say)
+
+    monkeypatch.setattr(completing, "_fitted", slow)
+    start = time.perf_counter()
+    result = complete(BOX, model=shipped, fit=True, time_limit=2.0)
+    took = time.perf_counter() - start
+    assert took < 2.0 + 1.0, f"{took:.2f} s for a time limit of 2 s, 1.5 s of it fitting"
+    assert result.timings["preparing"] >= 1.5 and result.seconds <= 2.0 + 1.0
+    assert result.timings["sampling"] <= 2.0 - 1.5 + 0.6
+
+
+def test_the_cells_around_the_faces_of_one_part_are_found_from_one_check_of_its_contacts(monkeypatch):
+    import importlib
+
+    from csgpt.complete.inputs import cells_around
+    from csgpt.script import read_script
+
+    inputs = importlib.import_module("csgpt.complete.inputs")
+    checked = []
+    check_cells = inputs.check_cells
+    monkeypatch.setattr(inputs, "check_cells", lambda cells: checked.append(len(cells)) or check_cells(cells))
+    inputs._contacts.cache_clear()
+    script = read_script((EXAMPLES_DIR / "stud_plate_base.py").read_text())
+    sizes = [len(cells_around(script, script.reuse, n).cells) for n in (1, 2, 3)]
+    assert sizes == [1, 2, 3] and checked == [3]

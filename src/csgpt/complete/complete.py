@@ -117,10 +117,11 @@ class Completion:
         text: the text of the prompt, if any.
         candidates: every candidate, in sampling order.
         best: the best candidate that passed every check (see the module's docstring), or None.
-        seconds: wall time of model loading excluded, sampling and checks included.
+        seconds: wall time of what the time limit covers: fitting the prompt, sampling and
+            checks (reading and checking the input and loading the model excluded).
         settings: the decoding settings and the model folder.
-        timings: seconds of each stage (``sampling``, with the checks of each cell as it is
-            written; ``checks``, those of the whole candidates).
+        timings: seconds of each stage (``preparing``, fitting the prompt; ``sampling``, with
+            the checks of each cell as it is written; ``checks``, those of the whole candidates).
         timed_out: whether the time limit stopped the search before every candidate was done.
         whole_input: the input as given when only the cells around the reuse surfaces, or the
             box of those under the faces built on, were prompted (``fit``: the whole was too
@@ -299,13 +300,14 @@ def complete(
     say = progress or (lambda _: None)
     prompt = _prompt(source, reuse, (text or "").strip() or None, say)
     loaded = _model(model, prompt.text, say)
+    deadline = Deadline(decoding.time_limit)  # fitting a large part's prompt takes seconds: they count
     if on_faces:
         prompt = replace(prompt, on_faces=True, closed=input_sides(prompt.script.cells, prompt.reuse))
     if fit:
         prompt = _fitted(prompt, loaded, say)
     if on_faces and prompt.whole is None:
         prompt = _turned(prompt, say)
-    return _search(_Search(loaded, prompt, decoding, constrained, limits, say))
+    return _search(_Search(loaded, prompt, decoding, constrained, limits, say, deadline))
 
 
 @dataclass(frozen=True)
@@ -347,6 +349,7 @@ class _Search:
     constrained: bool
     limits: GrammarLimits
     say: ProgressCallback
+    deadline: Deadline
 
 
 def _prompt(
@@ -533,9 +536,9 @@ def _name(prompt: _Prompt, surface: Surface) -> str:
 
 def _search(search: _Search) -> Completion:
     """Sample the candidates and check them, within the time limit; the most likely that passed is the best."""
-    prompt, decoding, say = search.prompt, search.decoding, search.say
+    prompt, decoding, say, deadline = search.prompt, search.decoding, search.say, search.deadline
     start = time.perf_counter()
-    deadline = Deadline(decoding.time_limit)
+    preparing = deadline.elapsed  # the prompt's fitting, since the deadline began
     scores = None if prompt.text is None else _TextScores(prompt.script, prompt.text)
     with decoding_threads(decoding.threads):
         samples = _sample(search, deadline, scores)
@@ -543,7 +546,7 @@ def _search(search: _Search) -> Completion:
     say(Progress("checking the candidates", seconds_left=deadline.left, time_limit=deadline.seconds))
     checking = time.perf_counter()
     candidates = _check_candidates(samples, prompt, deadline)
-    timings = {"sampling": checking - start, "checks": time.perf_counter() - checking}
+    timings = {"preparing": preparing, "sampling": checking - start, "checks": time.perf_counter() - checking}
     if scores is not None:
         candidates = [_with_following(c, scores) for c in candidates]
     best = best_of(candidates)
@@ -554,7 +557,7 @@ def _search(search: _Search) -> Completion:
         prompt.text,
         tuple(candidates),
         best,
-        time.perf_counter() - start,
+        deadline.elapsed,
         {
             "model": str(search.loaded.folder),
             **decoding.to_dict(),

@@ -10,6 +10,7 @@ rewrite changes past reading (a radius rounded to zero) is refused by its name i
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Collection, Sequence
 from pathlib import Path
 from types import MappingProxyType
@@ -134,7 +135,7 @@ def cells_around(script: Script, reuse: Sequence[Surface], count: int, what: str
     if not seeds:
         raise CsgptError(f"no cell of {what} is bounded by the reuse surfaces: nothing to keep around them")
     touching: dict[int, set[int]] = {i: set() for i in range(len(script.cells))}
-    for i, j in check_cells(script.cells).contacts:
+    for i, j in _contacts(script.cells):
         touching[i].add(j)
         touching[j].add(i)
     first = min(seeds)
@@ -146,6 +147,13 @@ def cells_around(script: Script, reuse: Sequence[Surface], count: int, what: str
             seen.add(j)
             heapq.heappush(queue, (j not in seeds, depth + 1, j))
     return _subset(script, kept)
+
+
+@functools.lru_cache(maxsize=4)
+def _contacts(cells: tuple[Cell, ...]) -> tuple[tuple[int, int], ...]:
+    """The pairs of cells that share a boundary patch; kept, since a prompt cut to fit asks for
+    the cells around the faces of one part several times (a second each on a real part of 55 cells)."""
+    return tuple(check_cells(cells).contacts)
 
 
 def face_envelope(script: Script, reuse: Sequence[Surface], closed: Collection[Halfspace]) -> Script | None:

@@ -47,7 +47,8 @@ class DecodingConfig:
     redraws: int = _f(144, "cells a candidate may draw again after the checks reject them as written")
     time_limit: float = _f(
         60.0,
-        "seconds the search may take (sampling and checks; reading the input and loading the model not counted); "
+        "seconds the search may take (fitting the prompt, sampling and checks; reading and checking the input and "
+        "loading the model not counted); "
         "when time is up the best candidate that passed so far is returned",
     )
     threads: int = _f(
