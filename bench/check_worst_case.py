@@ -1,11 +1,11 @@
 """The checks' worst case within the script reader's limits: refused in bounded time, never run for hours.
 
-Builds parts at the edge of what the reader accepts (100 cells) and of what the checks take
-(:data:`csgpt.csg.work.MAX_CYLINDERS_PER_CELL` cylinders a cell), every cell drilled by holes
-along the three axes that cross one another and every cell overlapping every other, and prints
-the CPU seconds until the checks answer or refuse, with the answer. Also every part of a
-``csgpt convert`` folder (``--parts``): how many are checked, in how long, and the slowest with
-the work units they spent, against the budget.
+Builds parts at the edge of what the reader accepts (:class:`csgpt.script.reader.Limits`: 400
+cells) and of what the checks take (:data:`csgpt.csg.work.MAX_CYLINDERS_PER_CELL` cylinders a
+cell), every cell drilled by holes along the three axes that cross one another and every cell
+overlapping every other, and prints the CPU seconds until the checks answer or refuse, with the
+answer. Also every part of a ``csgpt convert`` folder (``--parts``): how many are checked, in how
+long, and the slowest with the work units they spent, against the budget.
 
     python bench/check_worst_case.py [--parts parts/]
 """
@@ -19,6 +19,7 @@ from pathlib import Path
 
 from csgpt.csg import Cell, check_part, clear_caches
 from csgpt.csg.work import MAX_CYLINDERS_PER_CELL, MAX_WORK, bounded, spent
+from csgpt.script.reader import Limits
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
@@ -46,9 +47,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--parts", type=Path, help="a csgpt convert folder: also time its largest parts")
     args = parser.parse_args()
-    per_axis = MAX_CYLINDERS_PER_CELL // 3
-    print(f"budget {MAX_WORK:,} units; at most {MAX_CYLINDERS_PER_CELL} cylinders a cell\n")
-    for cells, holes in ((5, 21), (5, per_axis), (20, per_axis), (100, per_axis), (100, 4)):
+    per_axis, most = MAX_CYLINDERS_PER_CELL // 3, Limits().max_cells
+    print(f"budget {MAX_WORK:,} units; at most {MAX_CYLINDERS_PER_CELL} cylinders a cell, {most} cells a part\n")
+    for cells, holes in ((5, 21), (5, per_axis), (20, per_axis), (100, per_axis), (most, per_axis), (most, 4)):
         timed(f"{cells} cells, {3 * holes} crossing holes each", [crossed_holes(holes, k) for k in range(cells)])
     if args.parts:
         from csgpt.script import read_script_file

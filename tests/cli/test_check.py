@@ -6,6 +6,7 @@ from pathlib import Path
 import pytest
 
 from csgpt.cli import main
+from csgpt.script.reader import Limits
 
 ROOT = Path(__file__).parents[2]
 EXAMPLES = ROOT / "examples"
@@ -68,7 +69,7 @@ def test_hostile_scripts_fail_cleanly_and_run_nothing(path, tmp_path):
         (lambda tmp: tmp / "missing.py", "cannot read the completion: No such file"),
         (lambda tmp: tmp, "is a folder"),
         (lambda tmp: _write(tmp / "latin1.py", b"# Fl\xe4che\n"), "not UTF-8"),
-        (lambda tmp: Path("/dev/zero"), "more than 200000 characters"),
+        (lambda tmp: Path("/dev/zero"), f"more than {Limits().max_chars} characters"),
     ],
     ids=["missing", "folder", "latin1", "endless"],
 )

@@ -172,6 +172,29 @@ def test_a_whole_real_part_too_long_for_the_model_completes_at_the_top_face_it_i
     assert len(read_script_file(out / "part.py").cells) == 42 + len(added) and added
 
 
+def test_a_real_part_of_more_than_100_cells_is_completed_at_its_top_face(tmp_path):
+    """ABC's 00000060 (a clip with chamfers: 102 of GEOUNED's cells), refused as too large until the
+    reader took 400: converted, prompted as the box under its top face, built on there."""
+    from csgpt.cli import main
+    from csgpt.csg.aligned import bounding_box
+    from csgpt.script import read_script_file
+    from tests.helpers import needs_freecad, shared_data
+
+    step = shared_data("abc-unsupported", "00000060.step")
+    needs_freecad()
+    for seed in range(3):
+        out = tmp_path / f"seed-{seed}"
+        status = main(["complete", str(step), "--reuse", "S64", "--seed", str(seed), "-o", str(out), "--no-render"])
+        if status == 0:
+            break
+    assert status == 0
+    report = json.loads((out / "report.json").read_text())
+    assert report["input_cells"]["whole"] == 102 and report["input_cells"]["prompted"] == 1
+    part = read_script_file(out / "part.py")
+    added = part.cells[102:]
+    assert added and bounding_box(added)[0][2] >= bounding_box(part.cells[:102])[1][2] - 1e-6  # on the top face
+
+
 def test_a_real_part_is_built_on_at_the_top_face_picked_not_beside_it(tmp_path):
     """An MFCAD block (38 cells, 10 mm across) at its top face, through the CLI: the answer sits on
     the face, the whole part and the answer written as one sound part."""

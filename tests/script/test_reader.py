@@ -58,6 +58,18 @@ def test_limits():
         read_script(wide)
 
 
+def test_a_part_of_hundreds_of_cells_is_read_as_a_real_part_has_them():
+    """Some of KiCad's and ABC's parts have more than 100 of GEOUNED's cells: a grid of 20 x 20 blocks."""
+    from csgpt.csg.shapes import box
+    from csgpt.script import write_script
+
+    blocks = [box((x, y, 0), (x + 1, y + 1, 1)) for x in range(20) for y in range(20)]
+    text = write_script(blocks)
+    assert len(read_script(text).cells) == 400
+    with pytest.raises(ScriptError, match="more than 400 cells"):
+        read_script(write_script([*blocks, box((20, 0, 0), (21, 1, 1))]))
+
+
 def test_a_very_long_region_does_not_blow_the_stack():
     deep = "import openmc\nS1 = openmc.XPlane(x0=0.0)\nC1 = openmc.Cell(region=" + " & ".join(["+S1"] * 20000) + ")\n"
     with pytest.raises(ScriptError):

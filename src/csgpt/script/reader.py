@@ -43,9 +43,9 @@ BYTES_PER_CHAR = 4  # the most bytes of one character in UTF-8
 class Limits:
     """What the reader refuses as absurd."""
 
-    max_chars: int = 200_000
-    max_surfaces: int = 500
-    max_cells: int = 100
+    max_chars: int = 800_000
+    max_surfaces: int = 2000
+    max_cells: int = 400  # a real part of GEOUNED's: a few of KiCad's and ABC's have more than 100
     max_halfspaces_per_cell: int = 64
     max_abs_number: float = 1e6
 
