@@ -172,22 +172,28 @@ def test_a_whole_real_part_too_long_for_the_model_completes_at_the_top_face_it_i
     assert len(read_script_file(out / "part.py").cells) == 42 + len(added) and added
 
 
+def _completed_at(step, face: str, tmp_path):
+    """The output folder of `csgpt complete STEP --reuse FACE` with the first of seeds 0..2 that passes."""
+    from csgpt.cli import main
+
+    for seed in range(3):  # a sampled model may miss on one seed
+        out = tmp_path / f"seed-{seed}"
+        status = main(["complete", str(step), "--reuse", face, "--seed", str(seed), "-o", str(out), "--no-render"])
+        if status == 0:
+            return out
+    raise AssertionError(f"no seed of 0..2 completed {step.name} at {face}")
+
+
 def test_a_real_part_of_more_than_100_cells_is_completed_at_its_top_face(tmp_path):
     """ABC's 00000060 (a clip with chamfers: 102 of GEOUNED's cells), refused as too large until the
     reader took 400: converted, prompted as the box under its top face, built on there."""
-    from csgpt.cli import main
     from csgpt.csg.aligned import bounding_box
     from csgpt.script import read_script_file
     from tests.helpers import needs_freecad, shared_data
 
     step = shared_data("abc-unsupported", "00000060.step")
     needs_freecad()
-    for seed in range(3):
-        out = tmp_path / f"seed-{seed}"
-        status = main(["complete", str(step), "--reuse", "S64", "--seed", str(seed), "-o", str(out), "--no-render"])
-        if status == 0:
-            break
-    assert status == 0
+    out = _completed_at(step, "S64", tmp_path)
     report = json.loads((out / "report.json").read_text())
     assert report["input_cells"]["whole"] == 102 and report["input_cells"]["prompted"] == 1
     part = read_script_file(out / "part.py")
@@ -199,19 +205,13 @@ def test_a_real_part_is_built_on_at_the_top_face_picked_not_beside_it(tmp_path):
     """An MFCAD block (38 cells, 10 mm across) at its top face, through the CLI: the answer sits on
     the face, the whole part and the answer written as one sound part."""
     from csgpt.cad.checks import check_cells
-    from csgpt.cli import main
     from csgpt.csg.aligned import bounding_box
     from csgpt.script import read_script_file
     from tests.helpers import needs_freecad, shared_data
 
     step = shared_data("mfcad-aligned", "10-10-10-10-14-23.step")
     needs_freecad()
-    for seed in range(3):
-        out = tmp_path / f"seed-{seed}"
-        status = main(["complete", str(step), "--reuse", "S2", "--seed", str(seed), "-o", str(out), "--no-render"])
-        if status == 0:
-            break
-    assert status == 0
+    out = _completed_at(step, "S2", tmp_path)
     report = json.loads((out / "report.json").read_text())
     whole = report["input_cells"]["whole"]
     part = read_script_file(out / "part.py")
