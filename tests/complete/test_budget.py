@@ -143,17 +143,23 @@ def test_the_time_spent_fitting_the_prompt_counts_against_the_limit(shipped, mon
     assert result.timings["sampling"] <= 2.0 - 1.5 + 0.6
 
 
-def test_the_cells_around_the_faces_of_one_part_are_found_from_one_check_of_its_contacts(monkeypatch):
+def test_a_prompt_cut_to_fit_finds_the_cells_nearest_the_faces_once(shipped, monkeypatch):
+    """Each try of the cut takes a prefix of one order (its contacts checked once), and each
+    prefix is the cells that cells_around keeps."""
     import importlib
 
-    from csgpt.complete.inputs import cells_around
-    from csgpt.script import read_script
+    from csgpt.complete.inputs import cells_around, kept_cells, nearest_first
+    from csgpt.script import read_script, write_script
+    from tests.complete.test_complete import _row_of_blocks
 
-    inputs = importlib.import_module("csgpt.complete.inputs")
-    checked = []
-    check_cells = inputs.check_cells
-    monkeypatch.setattr(inputs, "check_cells", lambda cells: checked.append(len(cells)) or check_cells(cells))
-    inputs._contacts.cache_clear()
-    script = read_script((EXAMPLES_DIR / "stud_plate_base.py").read_text())
-    sizes = [len(cells_around(script, script.reuse, n).cells) for n in (1, 2, 3)]
-    assert sizes == [1, 2, 3] and checked == [3]
+    completing = importlib.import_module("csgpt.complete.complete")
+    found = []
+    monkeypatch.setattr(completing, "nearest_first", lambda *a: found.append(nearest_first(*a)) or found[-1])
+    cells = _row_of_blocks()
+    script = write_script(cells, reuse=(cells[-1].halfspaces[1].surface,))
+    result = complete(script, model=shipped, fit=True, time_limit=1)
+    assert len(found) == 1 and 1 < len(result.input.cells) < len(cells)
+    whole = read_script(script)
+    for n in (1, 2, 5):
+        assert cells_around(whole, whole.reuse, n).cells == kept_cells(whole, found[0][:n]).cells
+        assert len(kept_cells(whole, found[0][:n]).cells) == n

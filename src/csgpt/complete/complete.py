@@ -30,9 +30,10 @@ from csgpt.complete.frame import Frame, face_frame, face_scale, in_axis_order, s
 from csgpt.complete.grammar import GrammarLimits
 from csgpt.complete.inputs import (
     STEP_SUFFIXES,
-    cells_around,
     check_input,
     face_envelope,
+    kept_cells,
+    nearest_first,
     prompted_input,
     read_input,
     reuse_surfaces,
@@ -273,7 +274,7 @@ def complete(
             :data:`~csgpt.complete.settings.FIT_ROOM` of the model's tokens, prompt less of it
             (see :func:`_fitted`): with ``on_faces``, the box of its cells under the faces when
             the faces are sides of that box, else as many of its cells around the reuse surfaces
-            as leave that many tokens (:func:`~csgpt.complete.inputs.cells_around`). A candidate
+            as leave that many tokens (:func:`~csgpt.complete.inputs.nearest_first`). A candidate
             is still checked against every cell of the input, and the part written is the whole
             input with the completion (:attr:`Completion.whole_input`). Off, a part too long
             for the model is refused.
@@ -398,7 +399,7 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
     if len(whole.cells) == 1:
         if not _odd_box(prompt):
             return prompt
-        short = "the box is deeper below the face than the face is long, or not a whole number of mm deep"
+        short = "the box is deeper below the face than the face is long, or not a whole number of mm deep or across"
     elif whole_room < FIT_ROOM:
         short = (
             f"the whole input leaves the completion {max(whole_room, 0)} of the model's {loaded.context_length} tokens"
@@ -425,11 +426,11 @@ def _fitted(prompt: _Prompt, loaded: LoadedModel, say: ProgressCallback) -> _Pro
     if whole_room >= FIT_ROOM:
         return prompt  # it fits: tilted planes are no reason to show fewer cells
 
-    best, lo, hi = None, 1, len(whole.cells) - 1
+    nearest = nearest_first(whole, prompt.reuse)  # the whole's own cells, before the prompt rewrites them
+    best, lo, hi = None, 1, min(len(whole.cells) - 1, len(nearest))
     while lo <= hi:  # fewer cells, shorter prompt: the most that leave the room
         mid = (lo + hi) // 2
-        # the whole's own cells, before the prompt rewrites them
-        if room(candidate := shown(cells_around(whole, prompt.reuse, mid))) >= FIT_ROOM:
+        if room(candidate := shown(kept_cells(whole, nearest[:mid]))) >= FIT_ROOM:
             best, lo = candidate, mid + 1
         else:
             hi = mid - 1

@@ -10,7 +10,6 @@ rewrite changes past reading (a radius rounded to zero) is refused by its name i
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Collection, Sequence
 from pathlib import Path
 from types import MappingProxyType
@@ -32,6 +31,8 @@ from csgpt.script.writer import write_script
 __all__ = [
     "STEP_SUFFIXES",
     "cells_around",
+    "kept_cells",
+    "nearest_first",
     "check_input",
     "face_envelope",
     "first_cells",
@@ -95,7 +96,7 @@ def _count_checked(script: Script, count: int, what: str) -> None:
         raise CsgptError(f"{what} has {len(script.cells)} cells: keep 1..{len(script.cells)} of them, not {count}")
 
 
-def _subset(script: Script, indices: Sequence[int]) -> Script:
+def kept_cells(script: Script, indices: Sequence[int]) -> Script:
     """The cells at ``indices``, in the script's order, surfaces keeping their names and the reuse they still have."""
     cells = tuple(script.cells[i] for i in sorted(indices))
     kept = {s for c in cells for s in c.surfaces}
@@ -112,48 +113,54 @@ def first_cells(script: Script, count: int, what: str = "the input") -> Script:
         CsgptError: ``count`` is not within 1 and the number of cells.
     """
     _count_checked(script, count, what)
-    return _subset(script, range(count))
+    return kept_cells(script, range(count))
 
 
 def cells_around(script: Script, reuse: Sequence[Surface], count: int, what: str = "the input") -> Script:
-    """The ``count`` cells nearest the surfaces to build on, one piece, their surfaces keeping their names.
+    """The ``count`` cells nearest the surfaces to build on (the first ``count`` of
+    :func:`nearest_first`), one piece, their surfaces keeping their names.
 
-    It starts at the first cell bounded by a ``reuse`` surface and grows by contact, breadth
-    first: a cell bounded by a reuse surface before any other, then the nearest in contacts,
-    then the first in the script. A real part too large to prompt whole keeps what a completion
-    at those surfaces builds on, rather than its first cells.
+    A real part too large to prompt whole keeps what a completion at those surfaces builds on,
+    rather than its first cells.
 
     Raises:
         CsgptError: ``count`` is not within 1 and the number of cells, no cell is bounded by a
             reuse surface, or the cells cannot be checked.
     """
+    _count_checked(script, count, what)
+    return kept_cells(script, nearest_first(script, reuse, what)[:count])
+
+
+def nearest_first(script: Script, reuse: Sequence[Surface], what: str = "the input") -> tuple[int, ...]:
+    """The indices of the script's cells joined to the surfaces to build on, nearest first.
+
+    It starts at the first cell bounded by a ``reuse`` surface and grows by contact, breadth
+    first: a cell bounded by a reuse surface before any other, then the nearest in contacts,
+    then the first in the script. Any first ``n`` of them are one piece; a prompt cut to fit
+    takes a few such prefixes of one order, its contacts found once.
+
+    Raises:
+        CsgptError: no cell is bounded by a reuse surface, or the cells cannot be checked.
+    """
     import heapq
 
-    _count_checked(script, count, what)
     wanted = set(reuse)
     seeds = {i for i, c in enumerate(script.cells) if wanted & set(c.surfaces)}
     if not seeds:
         raise CsgptError(f"no cell of {what} is bounded by the reuse surfaces: nothing to keep around them")
     touching: dict[int, set[int]] = {i: set() for i in range(len(script.cells))}
-    for i, j in _contacts(script.cells):
+    for i, j in check_cells(script.cells).contacts:
         touching[i].add(j)
         touching[j].add(i)
     first = min(seeds)
-    queue, kept, seen = [(0, 0, first)], list[int](), {first}
-    while queue and len(kept) < count:
+    queue, order, seen = [(0, 0, first)], list[int](), {first}
+    while queue:
         _, depth, i = heapq.heappop(queue)
-        kept.append(i)
+        order.append(i)
         for j in touching[i] - seen:
             seen.add(j)
             heapq.heappush(queue, (j not in seeds, depth + 1, j))
-    return _subset(script, kept)
-
-
-@functools.lru_cache(maxsize=4)
-def _contacts(cells: tuple[Cell, ...]) -> tuple[tuple[int, int], ...]:
-    """The pairs of cells that share a boundary patch; kept, since a prompt cut to fit asks for
-    the cells around the faces of one part several times (a second each on a real part of 55 cells)."""
-    return tuple(check_cells(cells).contacts)
+    return tuple(order)
 
 
 def face_envelope(script: Script, reuse: Sequence[Surface], closed: Collection[Halfspace]) -> Script | None:
