@@ -16,7 +16,8 @@ without, for each seed. With ``--face step``, each is completed instead at a ste
 (:func:`step_face`: a plane inside the part that cells stand on over part of it), where the
 part has one; parts without are left out. For each run it reports whether a candidate passed, the seconds, and
 how much of the completion's volume lies on the far side of the face from the input: the share
-a designer means by "on the top face" (1.0: all of it above). Run it alone: another job on the
+a designer means by "on the top face" (1.0: all of it above), and whether it stays within the
+face's footprint rather than running past its edges (:mod:`csgpt.complete.footprint`). Run it alone: another job on the
 cores makes the seconds meaningless.
 """
 
@@ -32,6 +33,7 @@ from pathlib import Path
 
 from csgpt.annotate.describe import describe
 from csgpt.complete import DecodingConfig, complete, load_model
+from csgpt.complete.footprint import footprint, stays
 from csgpt.complete.inputs import outer_faces, read_input
 from csgpt.convert.step_text import scan_step
 from csgpt.csg.cells import Cell
@@ -108,6 +110,18 @@ def share_beyond(result, face) -> float | None:
     return beyond / total if total > 0 else None
 
 
+def stays_on(result, face) -> bool | None:
+    """Whether the completion stays within the footprint of the face it is built on (a surface of
+    the input as given; :mod:`csgpt.complete.footprint`), measured where the part is; None when
+    the footprint or the completion's boxes cannot be read."""
+    sides = input_sides(result.part_input_cells, (face,))
+    print_ = footprint(result.part_input_cells, sides)
+    if print_ is None:
+        return None
+    reach = print_.overhang(result.cells)
+    return None if reach is None else stays(reach)
+
+
 def step_face(script: Script) -> tuple[str, str, str] | None:
     """A step's lower level: the first plane (the top faces of z planes first) with input cells on
     both sides that has an outside side (:func:`csgpt.script.reuse.input_sides`), as
@@ -156,11 +170,13 @@ def run(
                     "passed": result.best is not None,
                     "seconds": round(time.perf_counter() - start, 2),
                     "beyond": None,
+                    "stays": None,
                     "note": "",
                 }
                 if result.best is not None:
                     beyond = share_beyond(result, script.names[face])
                     row["beyond"] = None if beyond is None else round(beyond, 3)
+                    row["stays"] = stays_on(result, script.names[face])
                     try:
                         row["note"] = describe(result.part_input_cells, result.cells)
                     except CsgptError as e:  # the describer's reader refuses what it cannot read
@@ -168,7 +184,7 @@ def run(
                 rows.append(row)
                 print(
                     f"{name} at {row['face']}, on_faces={on_faces}, seed {seed}: passed={row['passed']} "
-                    f"{row['seconds']} s, beyond {row['beyond']}: {row['note']}",
+                    f"{row['seconds']} s, beyond {row['beyond']}, stays {row['stays']}: {row['note']}",
                     flush=True,
                 )
     return rows
@@ -176,8 +192,11 @@ def run(
 
 def summary(rows: list[dict]) -> None:
     """A table by setting, then by source (plain, or the real folder) under each setting."""
-    print("| built on the face | inputs | runs | passed | on the face (share beyond >= 0.5) | seconds median / max |")
-    print("|---|---|---|---|---|---|")
+    print(
+        "| built on the face | inputs | runs | passed | on the face (share beyond >= 0.5) "
+        "| within the face's footprint | seconds median / max |"
+    )
+    print("|---|---|---|---|---|---|---|")
     sources = sorted({_source(r) for r in rows})
     for on_faces in (False, True):
         mine = [r for r in rows if r["on_faces"] is on_faces]
@@ -194,8 +213,12 @@ def _source(row: dict) -> str:
 def _line(rows: list[dict]) -> str:
     passed = [r for r in rows if r["passed"]]
     on = [r for r in passed if r["beyond"] is not None and r["beyond"] >= 0.5]
+    within = [r for r in passed if r["stays"]]
     seconds = [r["seconds"] for r in rows]
-    return f"{len(rows)} | {len(passed)} | {len(on)} | {statistics.median(seconds):.1f} / {max(seconds):.1f}"
+    return (
+        f"{len(rows)} | {len(passed)} | {len(on)} | {len(within)} "
+        f"| {statistics.median(seconds):.1f} / {max(seconds):.1f}"
+    )
 
 
 def main() -> None:

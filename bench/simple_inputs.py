@@ -5,10 +5,11 @@
 
 Each input is completed once per seed with the CLI's settings (8 candidates, the default time
 limit, the prompt fitted and the answer built on the faces). For each input it prints how many
-seeds gave a completion that passed every check, the median and largest seconds, and the offline
-describer's note of each passed completion (what a designer would see: "cylindrical boss on top",
-or a cluttered list). The best completion of each seed is written to ``<out>/<input>-<seed>/`` with
-its picture. Run it alone: another job on the cores makes the seconds meaningless.
+seeds gave a completion that passed every check, the median and largest seconds, how many of
+those stay within the footprint of the face they are built on, and the offline describer's note
+of each passed completion (what a designer would see: "cylindrical boss on top", or a cluttered
+list). The best completion of each seed is written to ``<out>/<input>-<seed>/`` with its picture.
+Run it alone: another job on the cores makes the seconds meaningless.
 """
 
 from __future__ import annotations
@@ -20,7 +21,8 @@ import time
 from pathlib import Path
 
 from csgpt.annotate.describe import describe
-from csgpt.complete import DecodingConfig, complete, load_model, write_outputs
+from csgpt.complete import DecodingConfig, complete, load_model, read_input, write_outputs
+from picked_faces import stays_on
 
 ROOT = Path(__file__).resolve().parents[1]
 SIMPLE = sorted((ROOT / "examples" / "simple").glob("*.py"))
@@ -30,23 +32,29 @@ def run(inputs: list[Path], model: str | None, seeds: int, time_limit: float, ou
     loaded = load_model(model) if model else None
     results: dict[str, dict] = {}
     for path in inputs:
-        seconds, notes = [], []
+        seconds, notes, within = [], [], 0
+        (face,) = read_input(path).reuse  # the face each is built on
         for seed in range(seeds):
             start = time.perf_counter()
             result = complete(path, model=loaded, seed=seed, time_limit=time_limit, fit=True, on_faces=True)
             seconds.append(time.perf_counter() - start)
             if result.best is not None:
                 notes.append(describe(result.part_input_cells, result.cells))
+                within += bool(stays_on(result, face))
                 write_outputs(result, out / f"{path.stem}-{seed}", step=False)
         results[path.stem] = {
             "passed": len(notes),
             "seeds": seeds,
             "median_s": round(statistics.median(seconds), 2),
             "max_s": round(max(seconds), 2),
+            "within_face": within,
             "notes": notes,
         }
         r = results[path.stem]
-        print(f"{path.stem}: {r['passed']}/{seeds} passed, {r['median_s']} s median, {r['max_s']} s max")
+        print(
+            f"{path.stem}: {r['passed']}/{seeds} passed, {r['median_s']} s median, {r['max_s']} s max, "
+            f"{within} within the face"
+        )
         for note in notes:
             print(f"    {note}")
     return results

@@ -1,4 +1,5 @@
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -241,6 +242,20 @@ def test_the_best_candidate_has_most_of_the_text_then_the_highest_log_probabilit
     without_text = [Candidate("a", -2.0, 3, passed), Candidate("b", -1.0, 3, passed)]
     assert best_of(without_text) is without_text[1]
     assert best_of([unread]) is None
+
+
+def test_built_on_a_face_the_best_candidate_stays_on_it_after_the_text_then_the_most_likely():
+    from csgpt.complete import Candidate, best_of
+    from csgpt.complete.verdict import CHECKS, Verdict
+
+    passed = Verdict(None, dict.fromkeys(CHECKS, True))
+    past_the_edge = Candidate("a", -1.0, 3, passed, overhang=10.0)
+    on_it = Candidate("b", -9.0, 3, passed, overhang=0.0)
+    on_it_likelier = Candidate("c", -5.0, 3, passed, overhang=0.0)
+    assert best_of([past_the_edge, on_it, on_it_likelier]) is on_it_likelier
+    assert best_of([past_the_edge, Candidate("d", -2.0, 3, passed, overhang=None)]) is past_the_edge
+    with_text = [replace(past_the_edge, follows=1.0), replace(on_it, follows=0.5)]
+    assert best_of(with_text) is with_text[0]  # what the text asks for comes first
 
 
 def test_the_completion_written_leaves_out_the_surfaces_the_model_never_used():

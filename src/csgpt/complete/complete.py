@@ -13,7 +13,8 @@ and when it is reached the search stops and the best candidate that passed so fa
 The best candidate is the most likely one that passed; with a text, the one that has most of what
 the text says (the describer reads the text and each candidate's cells:
 :mod:`csgpt.annotate.following`), and of those the most likely. A text in words the describer does
-not read leaves the choice to the model.
+not read leaves the choice to the model. Built on one face, a candidate that stays on the face
+comes before one that reaches past its edges (:mod:`csgpt.complete.footprint`), after the text.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from typing import Any
 
 from csgpt.annotate.following import read_text, text_following_cells
 from csgpt.complete.budget import Deadline, Progress, ProgressCallback
+from csgpt.complete.footprint import Footprint, footprint, stays
 from csgpt.complete.frame import Frame, face_frame, face_scale, in_axis_order, standing_box, whole_sides
 from csgpt.complete.grammar import GrammarLimits
 from csgpt.complete.inputs import (
@@ -82,6 +84,9 @@ class Candidate:
         follows: with a text, the share of what it says that this candidate has (the
             describer's reading); None without a text, when it did not pass, or when the
             describer reads nothing in the text.
+        overhang: built on one face, how far (mm, where the part is) its cells reach past the
+            face's footprint across its plane, 0.0 when it stays on the face
+            (:mod:`csgpt.complete.footprint`); None otherwise, or when it did not pass.
     """
 
     text: str
@@ -92,10 +97,16 @@ class Candidate:
     unjudged: int = 0
     cut_short: bool = False
     follows: float | None = None
+    overhang: float | None = None
 
     @property
     def passed(self) -> bool:
         return self.verdict.passed
+
+    @property
+    def stays_on_face(self) -> bool:
+        """Whether it is built on one face and stays on it (see :attr:`overhang`)."""
+        return stays(self.overhang)
 
     @property
     def script(self) -> Script | None:
@@ -541,8 +552,9 @@ def _search(search: _Search) -> Completion:
     start = time.perf_counter()
     preparing = deadline.elapsed  # the prompt's fitting, since the deadline began
     scores = None if prompt.text is None else _TextScores(prompt.script, prompt.text)
+    face = footprint(prompt.part or prompt.script.cells, prompt.closed) if prompt.on_faces else None
     with decoding_threads(decoding.threads):
-        samples = _sample(search, deadline, scores)
+        samples = _sample(search, deadline, scores, face)
     timed_out = deadline.expired
     say(Progress("checking the candidates", seconds_left=deadline.left, time_limit=deadline.seconds))
     checking = time.perf_counter()
@@ -550,6 +562,9 @@ def _search(search: _Search) -> Completion:
     timings = {"preparing": preparing, "sampling": checking - start, "checks": time.perf_counter() - checking}
     if scores is not None:
         candidates = [_with_following(c, scores) for c in candidates]
+    if face is not None:
+        scale = prompt.frame.scale if prompt.frame is not None else 1.0
+        candidates = [_with_overhang(c, face, scale) for c in candidates]
     best = best_of(candidates)
     return Completion(
         prompt.script,
@@ -573,9 +588,10 @@ def _search(search: _Search) -> Completion:
 
 
 def best_of(candidates: Sequence[Candidate]) -> Candidate | None:
-    """The candidate that passed with most of what the text says (:attr:`Candidate.follows`), then the most likely."""
+    """The candidate that passed with most of what the text says (:attr:`Candidate.follows`), then
+    one that stays on the face it is built on (:attr:`Candidate.stays_on_face`), then the most likely."""
     passed = [c for c in candidates if c.passed]
-    return max(passed, key=lambda c: (c.follows or 0.0, c.log_prob)) if passed else None
+    return max(passed, key=lambda c: (c.follows or 0.0, c.stays_on_face, c.log_prob)) if passed else None
 
 
 class _TextScores:
@@ -593,15 +609,25 @@ class _TextScores:
         return self._scores[cells]
 
 
-def _unbeaten(scores: _TextScores | None) -> Callable[[tuple[Cell, ...]], bool] | None:
+def _unbeaten(scores: _TextScores | None, face: Footprint | None) -> Callable[[tuple[Cell, ...]], bool] | None:
     """Which ended candidates only a likelier one could beat (see :func:`best_of`).
 
-    Every one without a text, or with a text the describer reads nothing in (None); else one that
-    has all the text says.
+    One that has all the text says, when there is a text the describer reads, and that stays on
+    the face, when it is built on one; every one when neither applies (None).
     """
-    if scores is None or not scores.readable:
+    text = scores if scores is not None and scores.readable else None
+    if text is None and face is None:
         return None
-    return lambda cells: scores(cells) == 1.0
+    return lambda cells: (text is None or text(cells) == 1.0) and (face is None or face.holds(cells))
+
+
+def _with_overhang(candidate: Candidate, face: Footprint, scale: float) -> Candidate:
+    """The candidate with how far it reaches past the face, when it passed: in mm where the part
+    is (the candidate is in the prompt's frame, ``scale`` times the part)."""
+    if not candidate.passed or candidate.script is None:
+        return candidate
+    reach = face.overhang(candidate.script.cells)
+    return replace(candidate, overhang=None if reach is None else reach / scale)
 
 
 def _with_following(candidate: Candidate, scores: _TextScores) -> Candidate:
@@ -616,7 +642,7 @@ def _with_following(candidate: Candidate, scores: _TextScores) -> Candidate:
 _Sampled = tuple[Sample, str | None, int, int, bool]
 
 
-def _sample(search: _Search, deadline: Deadline, scores: _TextScores | None) -> list[_Sampled]:
+def _sample(search: _Search, deadline: Deadline, scores: _TextScores | None, face: Footprint | None) -> list[_Sampled]:
     """Sample the candidates: grown cell by cell (``decoding.stepwise``) or whole, until done or time is up."""
     from csgpt.train.prompts import encode_prompt
 
@@ -645,7 +671,7 @@ def _sample(search: _Search, deadline: Deadline, scores: _TextScores | None) -> 
             prompt.reuse,
             redraws=decoding.redraws,
             progress=say,
-            unbeaten=_unbeaten(scores),
+            unbeaten=_unbeaten(scores, face),
             closed=prompt.closed,
             part=prompt.part,
             **common,

@@ -27,7 +27,8 @@ The search has a time limit (:class:`~csgpt.complete.budget.Deadline`), and spen
 * a candidate that gives up, or is stopped by the time limit, whose cells so far use every reuse
   surface comes back ending after its last sound cell: a whole completion that passed every check;
 * once a candidate has ended, those already less likely stop: they could not be chosen (with a
-  text, once one has ended that has all the text says, see :func:`csgpt.complete.best_of`);
+  text, once one has ended that has all the text says; built on one face, one that stays on it;
+  see :func:`csgpt.complete.best_of`);
 * the deadline is looked at after every decoding step, and once it has passed every candidate
   stops where it stands (see :func:`grow_candidates`).
 """
