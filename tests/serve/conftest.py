@@ -167,7 +167,13 @@ def known_outcome(script: str | Script, reuse: list[str], text: str | None) -> C
             input_text, output_text = write_pair(cells[:k], cells[k : k + 1], text)
             context = read_script(input_text)
             verdict = judge(output_text, context, [part.names[n] for n in reuse])
-            candidate = {"passed": verdict.passed, "log_prob": -1.0, "tokens": 40, "problems": list(verdict.problems)}
+            candidate = {
+                "passed": verdict.passed,
+                "log_prob": -1.0,
+                "tokens": 40,
+                "problems": list(verdict.problems),
+                "overhang": None,
+            }
             if not verdict.passed:
                 why = "none of the 1 candidates passed the checks: " + "; ".join(verdict.problems)
                 return CompletionOutcome(context, None, None, None, {}, (candidate,), why)

@@ -208,6 +208,30 @@ def test_the_sampling_fields_start_from_the_servers_settings_and_the_time_limit_
     assert browser.errors == []
 
 
+def test_the_candidates_list_says_how_far_one_reaches_past_the_face(browser, serve, monkeypatch):
+    from dataclasses import replace
+
+    from csgpt.serve.completion import Completer
+    from tests.serve.conftest import known_outcome
+
+    def complete(self, script, reuse, text, settings, report=None):
+        outcome = known_outcome(script, list(reuse), text)
+        past = {**outcome.candidates[0], "log_prob": -0.5, "overhang": 10.0}
+        return replace(outcome, candidates=(past, *outcome.candidates))
+
+    monkeypatch.setattr(Completer, "complete", complete)
+    page = browser.page
+    with serve(create_app(model="/nonexistent/model")) as url:
+        open_example(page, url, PART, KEEP)
+        pick(page, PICKS)
+        state = complete_on_page(page, 30_000)
+        assert state["errors"] == [] and state["result"]["passed"]
+        listed = page.locator("#candidates li")
+        assert (listed.nth(0).text_content() or "").endswith("passed, reaches 10.0 mm past the face")
+        assert (listed.nth(1).text_content() or "").endswith(": passed")
+    assert browser.errors == []
+
+
 def edit_on_page(page, timeout_ms: int) -> dict:
     """Press Edit and wait for the edit's result or an error; returns both as the page holds them."""
     errors = page.evaluate("window.csgpt.errors.length")

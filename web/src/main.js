@@ -310,7 +310,8 @@ function showResult(result, jobId) {
   list.replaceChildren();
   for (const c of result.candidates) {
     const li = document.createElement("li");
-    const verdict = c.passed ? "passed" : c.problems.join("; ");
+    let verdict = c.passed ? "passed" : c.problems.join("; ");
+    if (c.passed && c.overhang > 1e-6) verdict += `, reaches ${c.overhang.toPrecision(3)} mm past the face`;
     li.textContent = `log-prob ${c.log_prob.toFixed(1)}, ${c.tokens} tokens: ${verdict}`;
     list.append(li);
   }

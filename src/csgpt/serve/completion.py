@@ -36,7 +36,8 @@ class CompletionOutcome:
         completion_script: the best candidate's text, or ``None``.
         full_script: input and completion as one script, or ``None``.
         checks: what was checked for the best candidate, and whether it passed.
-        candidates: each candidate's log-probability, whether it passed, and its problems.
+        candidates: each candidate's log-probability, whether it passed, its problems, and how
+            far (mm) it reaches past the one face it is built on (``overhang``, None when not so).
         why_none: why no candidate passed, when none did.
         model: the folder of the model that completed it.
         timed_out: whether the time limit stopped the search.
@@ -189,6 +190,7 @@ class Completer:
                 "log_prob": float(c.log_prob),
                 "tokens": int(getattr(c, "tokens", 0)),
                 "problems": [str(p) for p in c.problems],
+                "overhang": None if c.overhang is None else float(c.overhang),
             }
             for c in result.candidates
         )
