@@ -32,12 +32,13 @@ def test_outputs_are_whole_and_read_back(tmp_path):
     assert written["part.png"].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     report = json.loads(written["report.json"].read_text())
     assert report["passed"] and report["best"] == 0 and report["candidates"][0]["checks"]["reuse_used"]
+    assert report["note"] == "cylindrical boss on top"  # the boss plate's boss, in the describer's words
     assert not [p for p in (tmp_path / "out").iterdir() if p.name.startswith(".")]  # no staging left
 
 
 def test_nothing_is_written_without_a_passing_candidate(tmp_path):
     result = result_of("C2 = openmc.Cell(region=+S1 & -S2 & +S3 & -S4 & +S5 & -S6)\n")
-    assert result.best is None and "overlapping" in result.why_none()
+    assert result.best is None and "overlapping" in result.why_none() and result.note is None
     with pytest.raises(CsgptError, match="none of the 1 candidates"):
         write_outputs(result, tmp_path / "out")
     assert not (tmp_path / "out").exists()

@@ -121,6 +121,7 @@ def test_the_box_gets_an_answer_on_its_top_face_not_one_that_runs_past_its_end()
     assert result.best is max((c for c in passed if c.stays_on_face), key=lambda c: c.log_prob)
     lo, hi = bounding_box(result.cells)
     assert lo[0] >= 0.0 and hi[0] <= 40.0 and lo[1] >= 0.0 and hi[1] <= 20.0 and lo[2] >= 10.0
+    assert result.note == "block on top"
 
 
 def test_the_default_model_completes_one_cell_of_a_real_part(tmp_path):
@@ -298,9 +299,10 @@ def test_an_upright_plate_is_built_on_at_its_top_as_a_block(tmp_path, capsys):
         if status == 0:
             break
     assert status == 0
-    assert "prompting the box of the input's cells under the faces to build on: the box is deeper" in (
-        capsys.readouterr().err
-    )
+    said = capsys.readouterr()
+    assert "prompting the box of the input's cells under the faces to build on: the box is deeper" in said.err
+    note = json.loads((out / "report.json").read_text())["note"]
+    assert note and f"best: {note}, " in said.out  # what the answer is, in the describer's words
     assert "S6 = openmc.ZPlane(z0=40.0)" in (out / "input.py").read_text()  # 40 mm deep, not 120
     part = read_script_file(out / "part.py")
     assert bounding_box(part.cells[1:])[0][2] >= 120.0 - 1e-6  # on the top face, not beside the plate

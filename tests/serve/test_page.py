@@ -208,7 +208,9 @@ def test_the_sampling_fields_start_from_the_servers_settings_and_the_time_limit_
     assert browser.errors == []
 
 
-def test_the_candidates_list_says_how_far_one_reaches_past_the_face(browser, serve, monkeypatch):
+def test_the_summary_says_what_the_answer_is_and_the_list_how_far_one_reaches_past_the_face(
+    browser, serve, monkeypatch
+):
     from dataclasses import replace
 
     from csgpt.serve.completion import Completer
@@ -217,7 +219,7 @@ def test_the_candidates_list_says_how_far_one_reaches_past_the_face(browser, ser
     def complete(self, script, reuse, text, settings, report=None):
         outcome = known_outcome(script, list(reuse), text)
         past = {**outcome.candidates[0], "log_prob": -0.5, "overhang": 10.0}
-        return replace(outcome, candidates=(past, *outcome.candidates))
+        return replace(outcome, candidates=(past, *outcome.candidates), note="upright plate on top")
 
     monkeypatch.setattr(Completer, "complete", complete)
     page = browser.page
@@ -229,6 +231,7 @@ def test_the_candidates_list_says_how_far_one_reaches_past_the_face(browser, ser
         listed = page.locator("#candidates li")
         assert (listed.nth(0).text_content() or "").endswith("passed, reaches 10.0 mm past the face")
         assert (listed.nth(1).text_content() or "").endswith(": passed")
+        assert page.inner_text("#summary").startswith("1 new cells (in colour): upright plate on top; ")
     assert browser.errors == []
 
 

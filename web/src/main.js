@@ -286,8 +286,9 @@ function showResult(result, jobId) {
   const passing = result.candidates.filter((c) => c.passed).length;
   if (result.passed) {
     const late = result.timed_out ? ` The time limit stopped the search after ${result.seconds} s.` : "";
+    const what = result.note ? `: ${result.note}` : "";
     $("summary").textContent =
-      `${result.cells.output} new cells (in colour); ${passing} of ${candidates} candidates passed every check.${late}`;
+      `${result.cells.output} new cells (in colour)${what}; ${passing} of ${candidates} candidates passed every check.${late}`;
     viewer.showCompletion(result.mesh);
     viewer.setCompletionVisible($("show-completion").checked);
   } else {

@@ -85,6 +85,7 @@ def run(args: argparse.Namespace) -> int:
         return 1
     checks = ", ".join(k for k, ok in result.checks.items() if ok)
     written = write_outputs(result, args.output, render=not args.no_render, step=not args.no_step)
-    print(f"best: {len(result.cells)} cells, checks passed: {checks}")
+    what = f"{result.note}, " if result.note else ""
+    print(f"best: {what}{len(result.cells)} cells, checks passed: {checks}")
     print("wrote " + ", ".join(str(p) for p in written.values()))
     return 0

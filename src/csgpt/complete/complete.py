@@ -25,6 +25,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from csgpt.annotate.describe import describe
 from csgpt.annotate.following import read_text, text_following_cells
 from csgpt.complete.budget import Deadline, Progress, ProgressCallback
 from csgpt.complete.footprint import Footprint, footprint, stays
@@ -194,6 +195,17 @@ class Completion:
         """The best completion's cells, where the part is (mapped back from the frame it was prompted in)."""
         cells = self._best().verdict.script.cells  # type: ignore[union-attr]
         return cells if self.frame is None else self.frame.back(cells)
+
+    @property
+    def note(self) -> str | None:
+        """What the best completion is, in the offline describer's words, placed against the whole
+        input ("block on top"); None when none passed or the describer cannot read its cells."""
+        if self.best is None:
+            return None
+        try:
+            return describe(self.part_input_cells, self.cells)
+        except CsgptError:  # a general cylinder, which the describer's reader refuses
+            return None
 
     @property
     def checks(self) -> dict[str, bool]:

@@ -34,6 +34,7 @@ def completion_report(result: Completion) -> dict[str, Any]:
         "input_cells": {"prompted": len(result.input.cells), "whole": len(result.part_input_cells)},
         "passed": result.best is not None,
         "best": result.candidates.index(result.best) if result.best else None,
+        "note": result.note,
         "why_none": result.why_none() or None,
         "unjudged": result.unjudged,
         "candidates": [

@@ -42,6 +42,7 @@ class CompletionOutcome:
         model: the folder of the model that completed it.
         timed_out: whether the time limit stopped the search.
         seconds: how long the search took (sampling and checks).
+        note: what the completion is, in the describer's words ("block on top"), or None.
     """
 
     input: Script
@@ -54,6 +55,7 @@ class CompletionOutcome:
     model: str | None = None
     timed_out: bool = False
     seconds: float | None = None
+    note: str | None = None
 
     @property
     def passed(self) -> bool:
@@ -209,6 +211,7 @@ class Completer:
             model=model,
             timed_out=timed_out,
             seconds=seconds,
+            note=result.note,
         )
 
 
