@@ -353,3 +353,37 @@ def test_a_stud_beside_the_others_may_take_their_top_as_a_bound_but_not_with_the
     ring = pin + "S11 = openmc.ZPlane(z0=6.0)\nC4 = openmc.Cell(region=+S11 & -S7 & -S10)\n"  # stands on no face
     problem, _ = _step_problem(ring, context, closed)
     assert problem is not None and "built beside the faces: C4 takes -S7" in problem.reason
+
+
+def test_waiting_for_a_candidate_the_choice_prefers_ends_after_twice_the_first_ones_time(model, monkeypatch):
+    """With no ended candidate unbeaten (none stays on the face, say), the search waits for one until
+    it has run PATIENCE times as long as the first took to end, then settles for what has ended:
+    the less likely stop and the rejected draw no more. A text's condition (``enough``) is kept to."""
+    import math
+
+    from csgpt.complete import GrammarLimits, stepwise
+    from csgpt.train.prompts import encode_prompt
+
+    context = read_script(PLATE)
+    limits = GrammarLimits(max_new_surfaces=4, max_cells=2, max_halfspaces=8, integer_digits=2)
+    common = dict(
+        num=6,
+        temperature=1.0,
+        max_new_tokens=120,
+        seed=0,
+        grammar=model.grammar(len(context.names), len(context.cells), limits),
+        redraws=6,
+        unbeaten=lambda cells: False,
+    )
+    prompt = encode_prompt(model.tokenizer, PLATE, None)
+
+    def settled(rows) -> bool:
+        return any(g.gave_up and ("had ended" in g.gave_up) for g in rows)
+
+    monkeypatch.setattr(stepwise, "PATIENCE", math.inf)
+    waiting = grow_candidates(model, prompt, context, context.reuse, **common)
+    assert any(g.sample.finished for g in waiting) and not settled(waiting)
+    monkeypatch.setattr(stepwise, "PATIENCE", 0.0)
+    assert settled(grow_candidates(model, prompt, context, context.reuse, **common))
+    kept_to = grow_candidates(model, prompt, context, context.reuse, **common, enough=lambda cells: False)
+    assert not settled(kept_to)

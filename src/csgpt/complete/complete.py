@@ -627,10 +627,21 @@ def _unbeaten(scores: _TextScores | None, face: Footprint | None) -> Callable[[t
     One that has all the text says, when there is a text the describer reads, and that stays on
     the face, when it is built on one; every one when neither applies (None).
     """
-    text = scores if scores is not None and scores.readable else None
-    if text is None and face is None:
+    has_text = _has_text(scores)
+    if has_text is None and face is None:
         return None
-    return lambda cells: (text is None or text(cells) == 1.0) and (face is None or face.holds(cells))
+    return lambda cells: (has_text is None or has_text(cells)) and (face is None or face.holds(cells))
+
+
+def _has_text(scores: _TextScores | None) -> Callable[[tuple[Cell, ...]], bool] | None:
+    """Whether cells have all the text says, when there is a text the describer reads (else None).
+
+    The search settles for such a candidate, once it has waited long enough, though it does not
+    stay on the face (:data:`~csgpt.complete.stepwise.PATIENCE`).
+    """
+    if scores is None or not scores.readable:
+        return None
+    return lambda cells: scores(cells) == 1.0
 
 
 def _with_overhang(candidate: Candidate, face: Footprint, scale: float) -> Candidate:
@@ -684,6 +695,7 @@ def _sample(search: _Search, deadline: Deadline, scores: _TextScores | None, fac
             redraws=decoding.redraws,
             progress=say,
             unbeaten=_unbeaten(scores, face),
+            enough=_has_text(scores),
             closed=prompt.closed,
             part=prompt.part,
             **common,

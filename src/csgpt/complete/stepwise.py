@@ -27,14 +27,16 @@ The search has a time limit (:class:`~csgpt.complete.budget.Deadline`), and spen
 * a candidate that gives up, or is stopped by the time limit, whose cells so far use every reuse
   surface comes back ending after its last sound cell: a whole completion that passed every check;
 * once a candidate has ended, those already less likely stop: they could not be chosen (with a
-  text, once one has ended that has all the text says; built on one face, one that stays on it;
-  see :func:`csgpt.complete.best_of`);
+  text, once one has ended that has all the text says; built on one face, one that stays on it,
+  or once the search has run twice as long as the first took to end, :data:`PATIENCE`; see
+  :func:`csgpt.complete.best_of`);
 * the deadline is looked at after every decoding step, and once it has passed every candidate
   stops where it stands (see :func:`grow_candidates`).
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass, field
 from functools import partial
@@ -55,6 +57,10 @@ __all__ = ["Grown", "grow_candidates"]
 
 ROUND_SEED_STEP = 7919  # each round's seed: seed + step * round
 STUCK = 4  # steps rejected one after the other before a candidate ends (if it may) or goes back a cell
+PATIENCE = 2.0
+"""When no ended candidate is one only a likelier could beat, the search settles for what has
+ended once it has run this many times as long as the first candidate took to end (see
+:func:`grow_candidates`'s ``enough``)."""
 STEP_TOKENS = 256
 """The most tokens of one step (its new surfaces and its cell line): above every step of the
 bundled example parts (207 at most, the chamfered block's first cell, with its tilted planes)."""
@@ -235,6 +241,7 @@ def grow_candidates(
     deadline: Deadline | None = None,
     progress: ProgressCallback | None = None,
     unbeaten: Callable[[tuple[Cell, ...]], bool] | None = None,
+    enough: Callable[[tuple[Cell, ...]], bool] | None = None,
     closed: Collection[Halfspace] = frozenset(),
     part: Sequence[Cell] | None = None,
 ) -> list[Grown]:
@@ -257,6 +264,10 @@ def grow_candidates(
         unbeaten: whether an ended candidate with these cells could be beaten only by a likelier
             one (None: every ended candidate; the most likely that passes is the answer). Once one
             such has ended, the candidates already less likely stop: none of them could be chosen.
+        enough: which ended candidates the search settles for, as if unbeaten, once it has run
+            :data:`PATIENCE` times as long as the first candidate took to end and none unbeaten
+            has ended (None: every ended one): a wish of the choice's (a candidate that stays
+            on the face) is not worth the whole time limit, while a text's is kept to.
         closed: the input's side of the faces the completion is built on (see
             :func:`csgpt.script.reuse.input_sides`), which a cell takes only as a bound beyond
             another of them (:func:`csgpt.script.reuse.off_side`).
@@ -268,7 +279,9 @@ def grow_candidates(
     base = context.cells if part is None else tuple(part)
     rows = [Grown(Sample((), (), (), 0.0, False)) for _ in range(1 if temperature == 0 else num)]
     round = 0
-    unbeatable: dict[int, bool] = {}  # by id(row), decided once a row has ended
+    unbeatable: dict[int, tuple[bool, bool]] = {}  # by id(row), once it has ended: (unbeaten, enough)
+    start, first_end = time.perf_counter(), None  # first_end: seconds into the search the first row ended
+    settled = temperature == 0
 
     def report(stage: str) -> None:
         say(
@@ -313,7 +326,6 @@ def grow_candidates(
         round += 1
         # Once one candidate has ended (and so passed) that only a likelier one could beat, a rejected
         # one gives up instead of drawing again.
-        settled = temperature == 0 or any(unbeatable.get(id(r)) for r in rows)
         for row, sample in zip(growing, samples):
             if sample.late:
                 continue  # time is up: it stays as it stood before this round
@@ -335,9 +347,14 @@ def grow_candidates(
                     row.reject(sample, problem.reason if problem else "it does not parse", redraws, settled)
         for r in rows:
             if r.sample.finished and id(r) not in unbeatable:
-                unbeatable[id(r)] = unbeaten is None or unbeaten(r.cells)
-        winners = [r.sample.log_prob for r in rows if unbeatable.get(id(r))]
+                unbeatable[id(r)] = (unbeaten is None or unbeaten(r.cells), enough is None or enough(r.cells))
+                first_end = time.perf_counter() - start if first_end is None else first_end
+        waited = first_end is not None and time.perf_counter() - start >= PATIENCE * first_end
+        winners = [
+            r.sample.log_prob for r in rows if (v := unbeatable.get(id(r))) is not None and (v[0] or (waited and v[1]))
+        ]
         if winners:
+            settled = True
             _stop_outranked(rows, max(winners))
     for row in rows:
         if row.growing:
