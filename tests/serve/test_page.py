@@ -231,7 +231,7 @@ def test_the_summary_says_what_the_answer_is_and_the_list_how_far_one_reaches_pa
         listed = page.locator("#candidates li")
         assert (listed.nth(0).text_content() or "").endswith("passed, reaches 10.0 mm past the face")
         assert (listed.nth(1).text_content() or "").endswith(": passed")
-        assert page.inner_text("#summary").startswith("1 new cells (in colour): upright plate on top; ")
+        assert page.inner_text("#summary").startswith("1 new cell (in colour): upright plate on top; ")
     assert browser.errors == []
 
 

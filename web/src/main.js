@@ -288,7 +288,8 @@ function showResult(result, jobId) {
     const late = result.timed_out ? ` The time limit stopped the search after ${result.seconds} s.` : "";
     const what = result.note ? `: ${result.note}` : "";
     $("summary").textContent =
-      `${result.cells.output} new cells (in colour)${what}; ${passing} of ${candidates} candidates passed every check.${late}`;
+      `${result.cells.output} new ${result.cells.output === 1 ? "cell" : "cells"} (in colour)${what}; ` +
+      `${passing} of ${candidates} candidates passed every check.${late}`;
     viewer.showCompletion(result.mesh);
     viewer.setCompletionVisible($("show-completion").checked);
   } else {

@@ -86,6 +86,7 @@ def run(args: argparse.Namespace) -> int:
     checks = ", ".join(k for k, ok in result.checks.items() if ok)
     written = write_outputs(result, args.output, render=not args.no_render, step=not args.no_step)
     what = f"{result.note}, " if result.note else ""
-    print(f"best: {what}{len(result.cells)} cells, checks passed: {checks}")
+    count = len(result.cells)
+    print(f"best: {what}{count} {'cell' if count == 1 else 'cells'}, checks passed: {checks}")
     print("wrote " + ", ".join(str(p) for p in written.values()))
     return 0
