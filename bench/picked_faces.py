@@ -31,7 +31,6 @@ import sys
 import time
 from pathlib import Path
 
-from csgpt.annotate.describe import describe
 from csgpt.complete import DecodingConfig, complete, load_model
 from csgpt.complete.footprint import footprint, stays
 from csgpt.complete.inputs import outer_faces, read_input
@@ -39,7 +38,6 @@ from csgpt.convert.step_text import scan_step
 from csgpt.csg.cells import Cell
 from csgpt.csg.surfaces import AxisPlane
 from csgpt.csg.volume import cell_volume
-from csgpt.errors import CsgptError
 from csgpt.script import Script
 from csgpt.script.reuse import input_sides
 
@@ -177,10 +175,7 @@ def run(
                     beyond = share_beyond(result, script.names[face])
                     row["beyond"] = None if beyond is None else round(beyond, 3)
                     row["stays"] = stays_on(result, script.names[face])
-                    try:
-                        row["note"] = describe(result.part_input_cells, result.cells)
-                    except CsgptError as e:  # the describer's reader refuses what it cannot read
-                        row["note"] = f"(the describer: {e})"
+                    row["note"] = result.note or "(the describer cannot read it)"
                 rows.append(row)
                 print(
                     f"{name} at {row['face']}, on_faces={on_faces}, seed {seed}: passed={row['passed']} "

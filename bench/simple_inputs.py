@@ -20,7 +20,6 @@ import statistics
 import time
 from pathlib import Path
 
-from csgpt.annotate.describe import describe
 from csgpt.complete import DecodingConfig, complete, load_model, read_input, write_outputs
 from picked_faces import stays_on
 
@@ -39,7 +38,7 @@ def run(inputs: list[Path], model: str | None, seeds: int, time_limit: float, ou
             result = complete(path, model=loaded, seed=seed, time_limit=time_limit, fit=True, on_faces=True)
             seconds.append(time.perf_counter() - start)
             if result.best is not None:
-                notes.append(describe(result.part_input_cells, result.cells))
+                notes.append(result.note or "(the describer cannot read it)")
                 within += bool(stays_on(result, face))
                 write_outputs(result, out / f"{path.stem}-{seed}", step=False)
         results[path.stem] = {

@@ -101,8 +101,7 @@ def test_the_default_model_completes_a_simple_input(name):
             break
     assert result.best is not None, result.why_none()
     assert all(result.checks.values()) and len(result.cells) >= 1
-    if any(c.stays_on_face for c in result.candidates):
-        assert result.best.stays_on_face, [c.overhang for c in result.candidates]
+    assert result.best.stays_on_face, [c.overhang for c in result.candidates]  # not past the face's edges
 
 
 def test_the_box_gets_an_answer_on_its_top_face_not_one_that_runs_past_its_end():

@@ -22,6 +22,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -196,10 +197,11 @@ class Completion:
         cells = self._best().verdict.script.cells  # type: ignore[union-attr]
         return cells if self.frame is None else self.frame.back(cells)
 
-    @property
+    @cached_property
     def note(self) -> str | None:
         """What the best completion is, in the offline describer's words, placed against the whole
-        input ("block on top"); None when none passed or the describer cannot read its cells."""
+        input ("block on top"); None when none passed or the describer cannot read its cells.
+        Read once: the CLI, the report and the page all ask for it."""
         if self.best is None:
             return None
         try:
@@ -566,7 +568,7 @@ def _search(search: _Search) -> Completion:
     scores = None if prompt.text is None else _TextScores(prompt.script, prompt.text)
     face = footprint(prompt.part or prompt.script.cells, prompt.closed) if prompt.on_faces else None
     with decoding_threads(decoding.threads):
-        samples = _sample(search, deadline, scores, face)
+        samples = _sample(search, scores, face)
     timed_out = deadline.expired
     say(Progress("checking the candidates", seconds_left=deadline.left, time_limit=deadline.seconds))
     checking = time.perf_counter()
@@ -665,11 +667,11 @@ def _with_following(candidate: Candidate, scores: _TextScores) -> Candidate:
 _Sampled = tuple[Sample, str | None, int, int, bool]
 
 
-def _sample(search: _Search, deadline: Deadline, scores: _TextScores | None, face: Footprint | None) -> list[_Sampled]:
+def _sample(search: _Search, scores: _TextScores | None, face: Footprint | None) -> list[_Sampled]:
     """Sample the candidates: grown cell by cell (``decoding.stepwise``) or whole, until done or time is up."""
     from csgpt.train.prompts import encode_prompt
 
-    loaded, prompt, decoding, say = search.loaded, search.prompt, search.decoding, search.say
+    loaded, prompt, decoding, say, deadline = search.loaded, search.prompt, search.decoding, search.say, search.deadline
     prompt_ids = encode_prompt(loaded.tokenizer, prompt.input_script, prompt.text)
     grammar = (
         loaded.grammar(len(prompt.script.names), len(prompt.script.cells), search.limits)

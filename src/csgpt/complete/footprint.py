@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Collection, Sequence
+from dataclasses import dataclass
 
 from csgpt.csg import tolerances
 from csgpt.csg.aligned import axis_box
@@ -30,11 +31,11 @@ def stays(overhang: float | None) -> bool:
     return overhang is not None and overhang <= tolerances.LENGTH
 
 
+@dataclass(frozen=True)
 class Footprint:
-    """The rectangle a face covers across its plane (an axis plane, ``axis`` its normal)."""
+    """The rectangle a face covers across its plane: ``bounds`` by axis, the two axes in the plane."""
 
-    def __init__(self, axis: int, bounds: dict[int, tuple[float, float]]) -> None:
-        self.axis, self.bounds = axis, bounds
+    bounds: dict[int, tuple[float, float]]
 
     def overhang(self, cells: Sequence[Cell]) -> float | None:
         """How far (mm) the cells' boxes reach past the rectangle across the plane, 0.0 when
@@ -80,4 +81,4 @@ def footprint(cells: Sequence[Cell], closed: Collection[Halfspace]) -> Footprint
             lo[a], hi[a] = min(lo[a], box[a][0]), max(hi[a], box[a][1])
     if any(not (math.isfinite(lo[a]) and math.isfinite(hi[a])) for a in across):
         return None
-    return Footprint(plane.axis, {a: (lo[a], hi[a]) for a in across})
+    return Footprint({a: (lo[a], hi[a]) for a in across})
