@@ -16,9 +16,10 @@ without, for each seed. With ``--face step``, each is completed instead at a ste
 (:func:`step_face`: a plane inside the part that cells stand on over part of it), where the
 part has one; parts without are left out. For each run it reports whether a candidate passed, the seconds, and
 how much of the completion's volume lies on the far side of the face from the input: the share
-a designer means by "on the top face" (1.0: all of it above), and whether it stays within the
-face's footprint rather than running past its edges (:mod:`csgpt.complete.footprint`). Run it alone: another job on the
-cores makes the seconds meaningless.
+a designer means by "on the top face" (1.0: all of it above), whether it stays within the
+face's footprint rather than running past its edges or over its openings, how far it reaches past
+(:mod:`csgpt.complete.footprint`), and how far the cells the model wrote reached when the answer
+is them cut back to the face. Run it alone: another job on the cores makes the seconds meaningless.
 """
 
 from __future__ import annotations
@@ -108,16 +109,13 @@ def share_beyond(result, face) -> float | None:
     return beyond / total if total > 0 else None
 
 
-def stays_on(result, face) -> bool | None:
-    """Whether the completion stays within the footprint of the face it is built on (a surface of
-    the input as given; :mod:`csgpt.complete.footprint`), measured where the part is; None when
-    the footprint or the completion's boxes cannot be read."""
+def reach_past(result, face) -> float | None:
+    """How far (mm) the completion reaches past the footprint of the face it is built on (a
+    surface of the input as given; :mod:`csgpt.complete.footprint`), measured where the part is;
+    0.0 when it stays within; None when the footprint or the completion's boxes cannot be read."""
     sides = input_sides(result.part_input_cells, (face,))
     print_ = footprint(result.part_input_cells, sides)
-    if print_ is None:
-        return None
-    reach = print_.overhang(result.cells)
-    return None if reach is None else stays(reach)
+    return None if print_ is None else print_.overhang(result.cells)
 
 
 def step_face(script: Script) -> tuple[str, str, str] | None:
@@ -169,17 +167,23 @@ def run(
                     "seconds": round(time.perf_counter() - start, 2),
                     "beyond": None,
                     "stays": None,
+                    "reach": None,
+                    "trimmed": None,
                     "note": "",
                 }
                 if result.best is not None:
                     beyond = share_beyond(result, script.names[face])
                     row["beyond"] = None if beyond is None else round(beyond, 3)
-                    row["stays"] = stays_on(result, script.names[face])
+                    reach = reach_past(result, script.names[face])
+                    row["reach"] = None if reach is None else round(reach, 3)
+                    row["stays"] = None if reach is None else stays(reach)
                     row["note"] = result.note or "(the describer cannot read it)"
+                    row["trimmed"] = getattr(result.best, "trimmed", None)  # what the model wrote reached past it
                 rows.append(row)
                 print(
                     f"{name} at {row['face']}, on_faces={on_faces}, seed {seed}: passed={row['passed']} "
-                    f"{row['seconds']} s, beyond {row['beyond']}, stays {row['stays']}: {row['note']}",
+                    f"{row['seconds']} s, beyond {row['beyond']}, stays {row['stays']} "
+                    f"(reaches {row['reach']} mm past; cut back from {row.get('trimmed')}): {row['note']}",
                     flush=True,
                 )
     return rows
@@ -189,7 +193,7 @@ def summary(rows: list[dict]) -> None:
     """A table by setting, then by source (plain, or the real folder) under each setting."""
     print(
         "| built on the face | inputs | runs | passed | on the face (share beyond >= 0.5) "
-        "| within the face's footprint | seconds median / max |"
+        "| within the face's footprint (those cut back to it) | seconds median / max |"
     )
     print("|---|---|---|---|---|---|---|")
     sources = sorted({_source(r) for r in rows})
@@ -209,9 +213,10 @@ def _line(rows: list[dict]) -> str:
     passed = [r for r in rows if r["passed"]]
     on = [r for r in passed if r["beyond"] is not None and r["beyond"] >= 0.5]
     within = [r for r in passed if r["stays"]]
+    cut = [r for r in within if r.get("trimmed")]
     seconds = [r["seconds"] for r in rows]
     return (
-        f"{len(rows)} | {len(passed)} | {len(on)} | {len(within)} "
+        f"{len(rows)} | {len(passed)} | {len(on)} | {len(within)} ({len(cut)} cut back) "
         f"| {statistics.median(seconds):.1f} / {max(seconds):.1f}"
     )
 

@@ -6,7 +6,8 @@
 Each input is completed once per seed with the CLI's settings (8 candidates, the default time
 limit, the prompt fitted and the answer built on the faces). For each input it prints how many
 seeds gave a completion that passed every check, the median and largest seconds, how many of
-those stay within the footprint of the face they are built on, and the offline describer's note
+those stay within the footprint of the face they are built on (and how many of those are the
+model's cells cut back to it), and the offline describer's note
 of each passed completion (what a designer would see: "cylindrical boss on top", or a cluttered
 list). The best completion of each seed is written to ``<out>/<input>-<seed>/`` with its picture.
 Run it alone: another job on the cores makes the seconds meaningless.
@@ -21,7 +22,8 @@ import time
 from pathlib import Path
 
 from csgpt.complete import DecodingConfig, complete, load_model, read_input, write_outputs
-from picked_faces import stays_on
+from csgpt.complete.footprint import stays
+from picked_faces import reach_past
 
 ROOT = Path(__file__).resolve().parents[1]
 SIMPLE = sorted((ROOT / "examples" / "simple").glob("*.py"))
@@ -31,7 +33,7 @@ def run(inputs: list[Path], model: str | None, seeds: int, time_limit: float, ou
     loaded = load_model(model) if model else None
     results: dict[str, dict] = {}
     for path in inputs:
-        seconds, notes, within = [], [], 0
+        seconds, notes, within, cut = [], [], 0, 0
         (face,) = read_input(path).reuse  # the face each is built on
         for seed in range(seeds):
             start = time.perf_counter()
@@ -39,7 +41,8 @@ def run(inputs: list[Path], model: str | None, seeds: int, time_limit: float, ou
             seconds.append(time.perf_counter() - start)
             if result.best is not None:
                 notes.append(result.note or "(the describer cannot read it)")
-                within += bool(stays_on(result, face))
+                within += stays(reach_past(result, face))
+                cut += getattr(result.best, "trimmed", None) is not None  # the model's cells cut back to the face
                 write_outputs(result, out / f"{path.stem}-{seed}", step=False)
         results[path.stem] = {
             "passed": len(notes),
@@ -47,12 +50,13 @@ def run(inputs: list[Path], model: str | None, seeds: int, time_limit: float, ou
             "median_s": round(statistics.median(seconds), 2),
             "max_s": round(max(seconds), 2),
             "within_face": within,
+            "cut_back": cut,
             "notes": notes,
         }
         r = results[path.stem]
         print(
             f"{path.stem}: {r['passed']}/{seeds} passed, {r['median_s']} s median, {r['max_s']} s max, "
-            f"{within} within the face"
+            f"{within} within the face ({cut} cut back to it)"
         )
         for note in notes:
             print(f"    {note}")

@@ -37,3 +37,49 @@ def test_no_footprint_without_one_face_of_an_axis_plane():
     assert footprint([PLATE], set()) is None
     assert footprint([PLATE], {TOP, Halfspace(XPlane(40.0), -1)}) is None  # two faces: no one outline
     assert footprint([PLATE], {Halfspace(ZPlane(30.0), -1)}) is None  # no cell has a face on that plane
+
+
+def test_a_block_that_bridges_a_slot_in_the_face_reaches_past_it_by_how_far_it_gets_from_the_rims():
+    """A plate with a slot: two walls (x 0..10 and 30..40) on a floor under the slot (z 0..5).
+    The face at z = 10 is the walls' tops; a block across the slot's middle is 10 mm from either."""
+    left, right = box((0.0, 0.0, 0.0), (10.0, 20.0, 10.0)), box((30.0, 0.0, 0.0), (40.0, 20.0, 10.0))
+    floor = box((10.0, 0.0, 0.0), (30.0, 20.0, 5.0))
+    face = footprint([left, floor, right], {TOP})
+    assert face is not None
+    assert face.holds([box((0.0, 0.0, 10.0), (10.0, 20.0, 15.0))])  # on one wall
+    assert face.overhang([box((0.0, 0.0, 10.0), (40.0, 20.0, 15.0))]) == 10.0  # across the slot
+    assert face.overhang([box((5.0, 5.0, 10.0), (15.0, 15.0, 15.0))]) == 5.0  # into it from one rim
+
+
+def test_on_an_l_shaped_face_a_block_over_its_missing_corner_reaches_past_it():
+    """Two cells make an L (x 0..20 by y 0..10, and x 0..10 by y 10..20); the corner x, y > 10 is off it."""
+    a, b = box((0.0, 0.0, 0.0), (20.0, 10.0, 10.0)), box((0.0, 10.0, 0.0), (10.0, 20.0, 10.0))
+    face = footprint([a, b], {TOP})
+    assert face is not None
+    assert face.holds([box((0.0, 0.0, 10.0), (20.0, 10.0, 12.0)), box((0.0, 0.0, 10.0), (10.0, 20.0, 12.0))])
+    assert face.overhang([box((0.0, 0.0, 10.0), (20.0, 20.0, 12.0))]) == 10.0
+    assert face.overhang([box((12.0, 12.0, 10.0), (14.0, 14.0, 12.0))]) == 4.0  # 4 mm from both arms
+
+
+def test_a_bar_past_the_end_of_the_face_is_cut_back_to_its_edge_and_then_stays_on_it():
+    face = footprint([PLATE], {TOP})
+    assert face is not None
+    past_the_end = box((0.0, 0.0, 10.0), (50.0, 20.0, 30.0))
+    (cut,) = face.trim([past_the_end]) or ()
+    assert cut == box((0.0, 0.0, 10.0), (40.0, 20.0, 30.0)) and face.holds([cut])
+    assert face.fits([past_the_end]) and not face.holds([past_the_end])
+
+
+def test_nothing_is_cut_from_cells_on_the_face_nor_from_a_boss_that_runs_past_its_edge():
+    face = footprint([PLATE], {TOP})
+    assert face is not None
+    assert face.trim([box((0.0, 0.0, 10.0), (32.0, 20.0, 28.0))]) is None  # it stays: nothing to cut
+    boss = Cell((Halfspace(ZCylinder(38.0, 10.0, 5.0), -1), Halfspace(ZPlane(10.0), 1), Halfspace(ZPlane(15.0), -1)))
+    assert face.trim([boss]) is None and not face.fits([boss])  # sliced flat at the edge it would be no boss
+
+
+def test_a_block_across_a_slot_is_not_made_to_fit_by_cutting_it_to_the_faces_outline():
+    left, right = box((0.0, 0.0, 0.0), (10.0, 20.0, 10.0)), box((30.0, 0.0, 0.0), (40.0, 20.0, 10.0))
+    face = footprint([left, box((10.0, 0.0, 0.0), (30.0, 20.0, 5.0)), right], {TOP})
+    assert face is not None
+    assert not face.fits([box((0.0, 0.0, 10.0), (50.0, 20.0, 15.0))])  # cut to x = 40, it still spans the slot

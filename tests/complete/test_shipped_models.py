@@ -106,7 +106,8 @@ def test_the_default_model_completes_a_simple_input(name):
 
 def test_the_box_gets_an_answer_on_its_top_face_not_one_that_runs_past_its_end():
     """examples/simple/box.py at its top face, seed 0: the most likely candidate that passed is a
-    bar that runs 10 mm past the box's end; the answer is the likeliest that stays on the face."""
+    bar that the model wrote running 10 mm past the box's end; the answer is that bar cut back to
+    the end, a block on the face flush with it."""
     from pathlib import Path
 
     from csgpt.complete import complete
@@ -115,9 +116,9 @@ def test_the_box_gets_an_answer_on_its_top_face_not_one_that_runs_past_its_end()
     box = Path(__file__).resolve().parents[2] / "examples" / "simple" / "box.py"
     result = complete(box, seed=0, fit=True, on_faces=True)
     passed = [c for c in result.candidates if c.passed]
-    assert any(c.overhang and c.overhang > 1.0 for c in passed)
     assert result.best is not None and result.best.overhang == 0.0
-    assert result.best is max((c for c in passed if c.stays_on_face), key=lambda c: c.log_prob)
+    assert result.best is max(passed, key=lambda c: c.log_prob)
+    assert result.best.trimmed is not None and result.best.trimmed > 1.0  # as the model wrote it: past the end
     lo, hi = bounding_box(result.cells)
     assert lo[0] >= 0.0 and hi[0] <= 40.0 and lo[1] >= 0.0 and hi[1] <= 20.0 and lo[2] >= 10.0
     assert result.note == "block on top"

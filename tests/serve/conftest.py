@@ -173,6 +173,7 @@ def known_outcome(script: str | Script, reuse: list[str], text: str | None) -> C
                 "tokens": 40,
                 "problems": list(verdict.problems),
                 "overhang": None,
+                "trimmed": None,
             }
             if not verdict.passed:
                 why = "none of the 1 candidates passed the checks: " + "; ".join(verdict.problems)

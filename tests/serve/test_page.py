@@ -208,7 +208,7 @@ def test_the_sampling_fields_start_from_the_servers_settings_and_the_time_limit_
     assert browser.errors == []
 
 
-def test_the_summary_says_what_the_answer_is_and_the_list_how_far_one_reaches_past_the_face(
+def test_the_summary_says_what_the_answer_is_and_the_list_how_far_one_reaches_past_the_face_or_was_cut_back(
     browser, serve, monkeypatch
 ):
     from dataclasses import replace
@@ -219,7 +219,8 @@ def test_the_summary_says_what_the_answer_is_and_the_list_how_far_one_reaches_pa
     def complete(self, script, reuse, text, settings, report=None):
         outcome = known_outcome(script, list(reuse), text)
         past = {**outcome.candidates[0], "log_prob": -0.5, "overhang": 10.0}
-        return replace(outcome, candidates=(past, *outcome.candidates), note="upright plate on top")
+        cut = {**outcome.candidates[0], "log_prob": -0.7, "overhang": 0.0, "trimmed": 2.5}
+        return replace(outcome, candidates=(past, cut, *outcome.candidates), note="upright plate on top")
 
     monkeypatch.setattr(Completer, "complete", complete)
     page = browser.page
@@ -230,7 +231,8 @@ def test_the_summary_says_what_the_answer_is_and_the_list_how_far_one_reaches_pa
         assert state["errors"] == [] and state["result"]["passed"]
         listed = page.locator("#candidates li")
         assert (listed.nth(0).text_content() or "").endswith("passed, reaches 10.0 mm past the face")
-        assert (listed.nth(1).text_content() or "").endswith(": passed")
+        assert (listed.nth(1).text_content() or "").endswith("passed, cut back to the face (it reached 2.50 mm past)")
+        assert (listed.nth(2).text_content() or "").endswith(": passed")
         assert page.inner_text("#summary").startswith("1 new cell (in colour): upright plate on top; ")
     assert browser.errors == []
 

@@ -314,6 +314,7 @@ function showResult(result, jobId) {
     const li = document.createElement("li");
     let verdict = c.passed ? "passed" : c.problems.join("; ");
     if (c.passed && c.overhang > 1e-6) verdict += `, reaches ${c.overhang.toPrecision(3)} mm past the face`;
+    if (c.passed && c.trimmed) verdict += `, cut back to the face (it reached ${c.trimmed.toPrecision(3)} mm past)`;
     li.textContent = `log-prob ${c.log_prob.toFixed(1)}, ${c.tokens} tokens: ${verdict}`;
     list.append(li);
   }

@@ -79,6 +79,8 @@ def run(args: argparse.Namespace) -> int:
             verdict += f", has {c.follows:.0%} of what the text says"
         if c.overhang is not None and not c.stays_on_face:
             verdict += f", reaches {c.overhang:.3g} mm past the face"
+        if c.trimmed is not None:
+            verdict += f", cut back to the face (it reached {c.trimmed:.3g} mm past)"
         print(f" {mark} candidate {i + 1}: log-prob {c.log_prob:9.2f}, {c.tokens:4d} tokens: {verdict}")
     if result.best is None:
         print(f"csgpt complete: {result.why_none()}; nothing written", file=sys.stderr)

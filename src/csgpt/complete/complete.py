@@ -14,7 +14,9 @@ The best candidate is the most likely one that passed; with a text, the one that
 the text says (the describer reads the text and each candidate's cells:
 :mod:`csgpt.annotate.following`), and of those the most likely. A text in words the describer does
 not read leaves the choice to the model. Built on one face, a candidate that stays on the face
-comes before one that reaches past its edges (:mod:`csgpt.complete.footprint`), after the text.
+comes before one that reaches past its edges (:mod:`csgpt.complete.footprint`), after the text;
+one that reaches past with cells a plane across the face bounds there is cut back to the face
+and stays on it, if the cut cells pass the checks again (:attr:`Candidate.trimmed`).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 from csgpt.annotate.describe import describe
@@ -47,7 +50,7 @@ from csgpt.complete.model import LoadedModel, load_model
 from csgpt.complete.sampling import Sample, decoding_threads, sample_completions
 from csgpt.complete.settings import FIT_ROOM, DecodingConfig
 from csgpt.complete.stepwise import grow_candidates
-from csgpt.complete.verdict import CHECKS, Verdict, judge
+from csgpt.complete.verdict import CHECKS, Verdict, judge, judge_script
 from csgpt.csg.aligned import bounding_box
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.shapes import box
@@ -89,6 +92,9 @@ class Candidate:
         overhang: built on one face, how far (mm, where the part is) its cells reach past the
             face's footprint across its plane, 0.0 when it stays on the face
             (:mod:`csgpt.complete.footprint`); None otherwise, or when it did not pass.
+        trimmed: how far (mm) the cells the model wrote reached past the face when they were
+            cut back to it (:meth:`~csgpt.complete.footprint.Footprint.trim`: its ``script`` holds
+            the cut cells, its ``text`` what the model wrote); None when they were not.
     """
 
     text: str
@@ -100,6 +106,7 @@ class Candidate:
     cut_short: bool = False
     follows: float | None = None
     overhang: float | None = None
+    trimmed: float | None = None
 
     @property
     def passed(self) -> bool:
@@ -574,11 +581,11 @@ def _search(search: _Search) -> Completion:
     checking = time.perf_counter()
     candidates = _check_candidates(samples, prompt, deadline)
     timings = {"preparing": preparing, "sampling": checking - start, "checks": time.perf_counter() - checking}
+    if face is not None:  # first, so that the text is read in the cells cut back to the face
+        scale = prompt.frame.scale if prompt.frame is not None else 1.0
+        candidates = [_on_face(c, face, scale, prompt) for c in candidates]
     if scores is not None:
         candidates = [_with_following(c, scores) for c in candidates]
-    if face is not None:
-        scale = prompt.frame.scale if prompt.frame is not None else 1.0
-        candidates = [_with_overhang(c, face, scale) for c in candidates]
     best = best_of(candidates)
     return Completion(
         prompt.script,
@@ -627,12 +634,13 @@ def _unbeaten(scores: _TextScores | None, face: Footprint | None) -> Callable[[t
     """Which ended candidates only a likelier one could beat (see :func:`best_of`).
 
     One that has all the text says, when there is a text the describer reads, and that stays on
-    the face, when it is built on one; every one when neither applies (None).
+    the face, or does once cut back to it, when it is built on one; every one when neither
+    applies (None).
     """
     has_text = _has_text(scores)
     if has_text is None and face is None:
         return None
-    return lambda cells: (has_text is None or has_text(cells)) and (face is None or face.holds(cells))
+    return lambda cells: (has_text is None or has_text(cells)) and (face is None or face.fits(cells))
 
 
 def _has_text(scores: _TextScores | None) -> Callable[[tuple[Cell, ...]], bool] | None:
@@ -646,13 +654,35 @@ def _has_text(scores: _TextScores | None) -> Callable[[tuple[Cell, ...]], bool] 
     return lambda cells: scores(cells) == 1.0
 
 
-def _with_overhang(candidate: Candidate, face: Footprint, scale: float) -> Candidate:
+def _on_face(candidate: Candidate, face: Footprint, scale: float, prompt: _Prompt) -> Candidate:
     """The candidate with how far it reaches past the face, when it passed: in mm where the part
-    is (the candidate is in the prompt's frame, ``scale`` times the part)."""
+    is (the candidate is in the prompt's frame, ``scale`` times the part). One that reaches past
+    is cut back to the face where the cut cells stay on it and pass the checks again."""
     if not candidate.passed or candidate.script is None:
         return candidate
     reach = face.overhang(candidate.script.cells)
-    return replace(candidate, overhang=None if reach is None else reach / scale)
+    measured = replace(candidate, overhang=None if reach is None else reach / scale)
+    if reach is None or stays(reach) or (cut := face.trim(candidate.script.cells)) is None or not face.holds(cut):
+        return measured
+    verdict = judge_script(_with_names(candidate.script, cut), prompt.script, prompt.reuse, prompt.closed, prompt.part)
+    if not verdict.passed:
+        return measured
+    return replace(candidate, verdict=verdict, overhang=0.0, trimmed=reach / scale)
+
+
+def _with_names(script: Script, cells: tuple[Cell, ...]) -> Script:
+    """``script`` with other cells, a surface of theirs it does not name (a face's edge the
+    prompt did not show) named after the others."""
+    names = dict(script.names)
+    named = set(names.values())
+    number = max((int(n[1:]) for n in names if n[1:].isdigit()), default=0)
+    for cell in cells:
+        for h in cell.halfspaces:
+            if h.surface not in named:
+                number += 1
+                names[f"S{number}"] = h.surface
+                named.add(h.surface)
+    return replace(script, cells=cells, names=MappingProxyType(names))
 
 
 def _with_following(candidate: Candidate, scores: _TextScores) -> Candidate:

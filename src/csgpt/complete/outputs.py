@@ -47,6 +47,7 @@ def completion_report(result: Completion) -> dict[str, Any]:
                 "cut_short": c.cut_short,
                 "follows": c.follows,
                 "overhang": None if c.overhang is None else round(c.overhang, 6),
+                "trimmed": None if c.trimmed is None else round(c.trimmed, 6),
                 "checks": c.verdict.checks,
                 "problems": list(c.problems),
                 "text": c.text,

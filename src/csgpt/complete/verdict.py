@@ -28,6 +28,7 @@ __all__ = [
     "Verdict",
     "cell_fault",
     "judge",
+    "judge_script",
     "near_cells",
     "side_problem",
     "under_faces",
@@ -82,14 +83,25 @@ def judge(
         part: the input's cells it is checked against when the prompt showed only some of them
             (or a box around them); None: ``context``'s. Only those near it are checked.
     """
-    from csgpt.cad.checks import check_cells  # the core, or the CAD kernel for general planes
-
     if not finished:
         return Verdict(None, {"parses": False}, ("it did not end within the token limit",))
     try:
         script = read_completion(text, context)
     except ScriptError as e:
         return Verdict(None, {"parses": False}, (f"it does not parse: {e.reason} (line {e.line})",))
+    return judge_script(script, context, reuse, closed, part)
+
+
+def judge_script(
+    script: Script,
+    context: Script,
+    reuse: Sequence[Surface],
+    closed: Collection[Halfspace] = frozenset(),
+    part: Sequence[Cell] | None = None,
+) -> Verdict:
+    """Check a completion already read (its cells in ``script``), as :func:`judge` does the rest."""
+    from csgpt.cad.checks import check_cells  # the core, or the CAD kernel for general planes
+
     checks: dict[str, Any] = {"parses": True}
     problems = []
     whole = context.cells if part is None else tuple(part)

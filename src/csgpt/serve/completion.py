@@ -37,7 +37,8 @@ class CompletionOutcome:
         full_script: input and completion as one script, or ``None``.
         checks: what was checked for the best candidate, and whether it passed.
         candidates: each candidate's log-probability, whether it passed, its problems, and how
-            far (mm) it reaches past the one face it is built on (``overhang``, None when not so).
+            far (mm) it reaches past the one face it is built on (``overhang``, None when not so)
+            and how far the model's cells reached before they were cut back to it (``trimmed``).
         why_none: why no candidate passed, when none did.
         model: the folder of the model that completed it.
         timed_out: whether the time limit stopped the search.
@@ -193,6 +194,7 @@ class Completer:
                 "tokens": int(getattr(c, "tokens", 0)),
                 "problems": [str(p) for p in c.problems],
                 "overhang": None if c.overhang is None else float(c.overhang),
+                "trimmed": None if getattr(c, "trimmed", None) is None else float(c.trimmed),
             }
             for c in result.candidates
         )
