@@ -583,7 +583,7 @@ def _search(search: _Search) -> Completion:
     timings = {"preparing": preparing, "sampling": checking - start, "checks": time.perf_counter() - checking}
     if face is not None:  # first, so that the text is read in the cells cut back to the face
         scale = prompt.frame.scale if prompt.frame is not None else 1.0
-        candidates = [_on_face(c, face, scale, prompt) for c in candidates]
+        candidates = [_on_face(c, face, scale, prompt, cut=not deadline.expired) for c in candidates]
     if scores is not None:
         candidates = [_with_following(c, scores) for c in candidates]
     best = best_of(candidates)
@@ -654,17 +654,23 @@ def _has_text(scores: _TextScores | None) -> Callable[[tuple[Cell, ...]], bool] 
     return lambda cells: scores(cells) == 1.0
 
 
-def _on_face(candidate: Candidate, face: Footprint, scale: float, prompt: _Prompt) -> Candidate:
+def _on_face(candidate: Candidate, face: Footprint, scale: float, prompt: _Prompt, cut: bool) -> Candidate:
     """The candidate with how far it reaches past the face, when it passed: in mm where the part
-    is (the candidate is in the prompt's frame, ``scale`` times the part). One that reaches past
-    is cut back to the face where the cut cells stay on it and pass the checks again."""
+    is (the candidate is in the prompt's frame, ``scale`` times the part). With ``cut`` (time is
+    not up: the cut cells are checked again), one that reaches past is cut back to the face
+    where the cut cells stay on it and pass the checks."""
     if not candidate.passed or candidate.script is None:
         return candidate
     reach = face.overhang(candidate.script.cells)
     measured = replace(candidate, overhang=None if reach is None else reach / scale)
-    if reach is None or stays(reach) or (cut := face.trim(candidate.script.cells)) is None or not face.holds(cut):
+    if not cut or reach is None or stays(reach):
         return measured
-    verdict = judge_script(_with_names(candidate.script, cut), prompt.script, prompt.reuse, prompt.closed, prompt.part)
+    cells = face.trim(candidate.script.cells)
+    if cells is None or not face.holds(cells):
+        return measured
+    verdict = judge_script(
+        _with_names(candidate.script, cells), prompt.script, prompt.reuse, prompt.closed, prompt.part
+    )
     if not verdict.passed:
         return measured
     return replace(candidate, verdict=verdict, overhang=0.0, trimmed=reach / scale)
