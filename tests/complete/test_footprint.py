@@ -1,7 +1,9 @@
+import pytest
+
 from csgpt.complete.footprint import footprint
 from csgpt.csg.cells import Cell, Halfspace
 from csgpt.csg.shapes import box
-from csgpt.csg.surfaces import XPlane, ZCylinder, ZPlane
+from csgpt.csg.surfaces import Plane, XPlane, YPlane, ZCylinder, ZPlane
 
 PLATE = box((0.0, 0.0, 0.0), (40.0, 20.0, 10.0))  # a 40 x 20 x 10 mm box, built on at its top face
 TOP = Halfspace(ZPlane(10.0), -1)
@@ -83,3 +85,22 @@ def test_a_block_across_a_slot_is_not_made_to_fit_by_cutting_it_to_the_faces_out
     face = footprint([left, box((10.0, 0.0, 0.0), (30.0, 20.0, 5.0)), right], {TOP})
     assert face is not None
     assert not face.fits([box((0.0, 0.0, 10.0), (50.0, 20.0, 15.0))])  # cut to x = 40, it still spans the slot
+
+
+def test_a_wedge_that_a_tilted_plane_runs_past_the_end_is_cut_off_at_the_faces_edge():
+    """A ramp on the box's top, x 0..50 at its foot (x + z <= 60, z 10..30): the edge x = 40 is added."""
+    face = footprint([PLATE], {TOP})
+    assert face is not None
+    ramp = Cell(
+        (
+            Halfspace(XPlane(0.0), 1),
+            Halfspace(YPlane(0.0), 1),
+            Halfspace(YPlane(20.0), -1),
+            Halfspace(ZPlane(10.0), 1),
+            Halfspace(ZPlane(30.0), -1),
+            Halfspace(Plane(1.0, 0.0, 1.0, 60.0), -1),
+        )
+    )
+    assert face.overhang([ramp]) == pytest.approx(10.0)
+    (cut,) = face.trim([ramp]) or ()
+    assert cut.halfspaces == (*ramp.halfspaces, Halfspace(XPlane(40.0), -1)) and face.holds([cut])

@@ -14,11 +14,11 @@ stays on the face when the boxes of all its cells lie within the union across th
 overhang is how far a point of those boxes gets from the union, by the larger of its distances
 along the two axes (for one rectangle: how far a box runs past its furthest edge).
 
-A candidate that reaches past the face's outline (the rectangle around the union) with cells
-bounded there by planes across the face can be cut back to it (:meth:`Footprint.trim`): a plate
-that runs 2.5 mm past the top of a block becomes one flush with its sides, as a designer draws
-it. A cell bounded there by a cylinder or a tilted plane is not cut: a boss sliced flat at the
-edge is no design either.
+A candidate that reaches past the face's outline (the rectangle around the union) can be cut
+back to it (:meth:`Footprint.trim`): a plate that runs 2.5 mm past the top of a block becomes one
+flush with its sides, as a designer draws it, and a wedge that runs on past the face ends at its
+edge. A round cell is cut only where a plane across the face bounds it: a boss sliced flat at the
+edge is no design.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ import numpy as np
 from csgpt.csg import tolerances
 from csgpt.csg.aligned import axis_box
 from csgpt.csg.cells import Cell, Halfspace
-from csgpt.csg.surfaces import AxisPlane, XPlane, YPlane, ZPlane, other_axes
+from csgpt.csg.surfaces import AxisCylinder, AxisPlane, XPlane, YPlane, ZPlane, other_axes
 
 __all__ = ["Footprint", "footprint", "stays"]
 
@@ -78,9 +78,10 @@ class Footprint:
         return cut is not None and self.holds(cut)
 
     def trim(self, cells: Sequence[Cell]) -> tuple[Cell, ...] | None:
-        """The cells cut back to the face's outline where they run past it, each plane across the
-        face beyond the outline moved onto its edge; None when none runs past, or when one does
-        and is not bounded there by such a plane (a cylinder, a tilted plane, nothing)."""
+        """The cells cut back to the face's outline where they run past it: each plane across the
+        face beyond the outline moved onto its edge, or the edge added where tilted planes bound
+        a cell there; None when none runs past, or when a cell with a cylinder does and no plane
+        across the face bounds it there."""
         if not all(c.core_supported for c in cells):
             return None
         cut = [self._trimmed(c) for c in cells]
@@ -89,8 +90,10 @@ class Footprint:
         return tuple(c for c in cut if c is not None)
 
     def _trimmed(self, cell: Cell) -> Cell | None:
-        """The cell cut back to the outline; None when it runs past it on a side no plane across the face bounds."""
+        """The cell cut back to the outline; None when it is round and runs past it on a side no
+        plane across the face bounds."""
         box = axis_box(cell)
+        round_ = any(isinstance(h.surface, AxisCylinder) and h.sense < 0 for h in cell.halfspaces)
         halfspaces = list(cell.halfspaces)
         for axis, (lo, hi) in zip(self.axes, self.outline, strict=True):
             for upper in (True, False):
@@ -99,11 +102,14 @@ class Footprint:
                     continue
                 planes = _planes(halfspaces, axis, upper)
                 tightest = (min if upper else max)((offset for _, offset in planes), default=math.nan)
-                if not abs(reach - tightest) <= tolerances.LENGTH:
-                    return None  # bounded there by something else than a plane across the face
+                if round_ and not abs(reach - tightest) <= tolerances.LENGTH:
+                    return None  # a cylinder bounds it there, not a plane across the face
+                moved = Halfspace(_PLANES[axis](edge), -1 if upper else 1)
+                if not planes:  # tilted planes bound it there: the edge cuts them off
+                    halfspaces.append(moved)
+                    continue
                 # the edge takes the place of the first plane it replaces, the others go
                 first, rest = planes[0][0], {h for h, _ in planes[1:]}
-                moved = Halfspace(_PLANES[axis](edge), -1 if upper else 1)
                 halfspaces = [moved if h == first else h for h in halfspaces if h not in rest]
         return Cell(tuple(halfspaces))
 
