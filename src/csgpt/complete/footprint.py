@@ -116,7 +116,8 @@ class Footprint:
     @property
     def outline(self) -> Rectangle:
         """The rectangle around the face."""
-        (x0, x1), (y0, y1) = ((min(p[i][0] for p in self.patches), max(p[i][1] for p in self.patches)) for i in (0, 1))
+        along = [[patch[i] for patch in self.patches] for i in (0, 1)]
+        (x0, x1), (y0, y1) = ((min(lo for lo, _ in spans), max(hi for _, hi in spans)) for spans in along)
         return (x0, x1), (y0, y1)
 
 
