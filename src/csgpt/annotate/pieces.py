@@ -37,11 +37,9 @@ from csgpt.csg.surfaces import (
     Plane,
     Surface,
     XCylinder,
-    XPlane,
     YCylinder,
-    YPlane,
     ZCylinder,
-    ZPlane,
+    axis_plane,
     coincide,
 )
 from csgpt.csg.volume import cell_volume, overlap_volume, slice_area
@@ -60,7 +58,6 @@ CHAMFER = 0.2
 """A tilted plane is a chamfer when it takes at most this share of the piece's box away."""
 
 _CYLINDERS = (XCylinder, YCylinder, ZCylinder)
-_PLANES = (XPlane, YPlane, ZPlane)
 
 
 @dataclass
@@ -138,7 +135,9 @@ def _tilted_piece(index: int, cell: Cell, aligned: AlignedCell, volume: float) -
     tilted = [h for h in cell.halfspaces if isinstance(h.surface, Plane)]
     box = aligned.box
     lo, hi = _box_of(aligned)
-    bounds = [Halfspace(_PLANES[k](lo[k]), 1) for k in range(3)] + [Halfspace(_PLANES[k](hi[k]), -1) for k in range(3)]
+    bounds = [Halfspace(axis_plane(k, lo[k]), 1) for k in range(3)] + [
+        Halfspace(axis_plane(k, hi[k]), -1) for k in range(3)
+    ]
     whole = math.prod(b - a for a, b in box)
     if cell_volume(Cell((*axis_planes, *bounds, *tilted))) <= WEDGE * whole:
         return Piece([index], "wedge", lo, hi, volume=volume)
@@ -196,12 +195,11 @@ def _end_cover(hole: Circle, at: float, upward: bool, others: Sequence[Cell]) ->
     """Share of a thin disc of the hole just beyond ``at`` (above when ``upward``) that other cells fill."""
     depth = max(1e-3, 1e-3 * hole.r)
     lo, hi = (at, at + depth) if upward else (at - depth, at)
-    plane = _PLANES[hole.axis]
     disc = Cell(
         (
             Halfspace(_CYLINDERS[hole.axis](hole.cu, hole.cv, hole.r), -1),
-            Halfspace(plane(lo), 1),
-            Halfspace(plane(hi), -1),
+            Halfspace(axis_plane(hole.axis, lo), 1),
+            Halfspace(axis_plane(hole.axis, hi), -1),
         )
     )
     full = math.pi * hole.r * hole.r * depth
@@ -380,7 +378,7 @@ def solid_halfspaces(piece: Piece) -> list[Halfspace]:
     c = piece.circle
     halfspaces = [Halfspace(_CYLINDERS[c.axis](c.cu, c.cv, c.r), -1)]
     for k in range(3):
-        halfspaces += [Halfspace(_PLANES[k](piece.lo[k]), 1), Halfspace(_PLANES[k](piece.hi[k]), -1)]
+        halfspaces += [Halfspace(axis_plane(k, piece.lo[k]), 1), Halfspace(axis_plane(k, piece.hi[k]), -1)]
     return halfspaces
 
 

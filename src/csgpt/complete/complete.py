@@ -15,8 +15,8 @@ the text says (the describer reads the text and each candidate's cells:
 :mod:`csgpt.annotate.following`), and of those the most likely. A text in words the describer does
 not read leaves the choice to the model. Built on one face, a candidate that stays on the face
 comes before one that reaches past its edges (:mod:`csgpt.complete.footprint`), after the text;
-one that reaches past with cells a plane across the face bounds there is cut back to the face
-and stays on it, if the cut cells pass the checks again (:attr:`Candidate.trimmed`).
+one that runs past the face's outline is cut back to it and stays on the face, if the cut cells
+keep clear of its openings and pass the checks again (:attr:`Candidate.trimmed`).
 """
 
 from __future__ import annotations

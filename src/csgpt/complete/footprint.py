@@ -32,11 +32,9 @@ import numpy as np
 from csgpt.csg import tolerances
 from csgpt.csg.aligned import axis_box
 from csgpt.csg.cells import Cell, Halfspace
-from csgpt.csg.surfaces import AxisCylinder, AxisPlane, XPlane, YPlane, ZPlane, other_axes
+from csgpt.csg.surfaces import AxisCylinder, AxisPlane, axis_plane, other_axes
 
 __all__ = ["Footprint", "footprint", "stays"]
-
-_PLANES = (XPlane, YPlane, ZPlane)
 
 Interval = tuple[float, float]
 Rectangle = tuple[Interval, Interval]  # across the plane, along its two axes in order
@@ -104,7 +102,7 @@ class Footprint:
                 tightest = (min if upper else max)((offset for _, offset in planes), default=math.nan)
                 if round_ and not abs(reach - tightest) <= tolerances.LENGTH:
                     return None  # a cylinder bounds it there, not a plane across the face
-                moved = Halfspace(_PLANES[axis](edge), -1 if upper else 1)
+                moved = Halfspace(axis_plane(axis, edge), -1 if upper else 1)
                 if not planes:  # tilted planes bound it there: the edge cuts them off
                     halfspaces.append(moved)
                     continue

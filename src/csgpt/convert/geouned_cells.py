@@ -15,13 +15,12 @@ import math
 from dataclasses import fields
 
 from csgpt.csg.cells import Cell, Halfspace
-from csgpt.csg.surfaces import AxisCylinder, Plane, Surface, XPlane, YPlane, ZPlane, other_axes
+from csgpt.csg.surfaces import AxisCylinder, Plane, Surface, XPlane, YPlane, ZPlane, axis_plane, other_axes
 from csgpt.script.writer import DECIMALS
 
 __all__ = ["project_cells", "to_millimetres"]
 
 CM = 10.0
-_PLANES = (XPlane, YPlane, ZPlane)
 _LENGTHS = {"x0", "y0", "z0", "r", "d"}
 _ON_PLANE = 1e-6  # mm: how close a chord's end must be to the diagonal plane
 SNAP = 1e-12
@@ -55,7 +54,7 @@ def _as_axis_plane(h: Halfspace) -> Halfspace:
     for axis, n in enumerate(normal):
         if abs(n) >= 1.0 - SNAP:
             sign = 1 if n > 0 else -1
-            return Halfspace(_PLANES[axis](_snap(s.d / n)), h.sense * sign)  # type: ignore[arg-type]
+            return Halfspace(axis_plane(axis, _snap(s.d / n)), h.sense * sign)  # type: ignore[arg-type]
     return h
 
 
@@ -80,8 +79,8 @@ def _quadrant_planes(h: Halfspace, cell: Cell) -> tuple[Halfspace, Halfspace] | 
                     if not (_stops_at(cell, u, cu + su * q.r, su) and _stops_at(cell, v, cv + sv * q.r, sv)):
                         return None  # the cell reaches past the quarter's square
                     return (
-                        Halfspace(_PLANES[u](cu), 1 if su > 0 else -1),
-                        Halfspace(_PLANES[v](cv), 1 if sv > 0 else -1),
+                        Halfspace(axis_plane(u, cu), 1 if su > 0 else -1),
+                        Halfspace(axis_plane(v, cv), 1 if sv > 0 else -1),
                     )
     return None
 

@@ -31,7 +31,7 @@ import numpy as np
 from csgpt.cad.checks import KernelCells, cell_volumes, check_cells
 from csgpt.csg import tolerances
 from csgpt.csg.cells import Cell, Halfspace
-from csgpt.csg.surfaces import AxisCylinder, AxisPlane, XPlane, YPlane, ZPlane, other_axes
+from csgpt.csg.surfaces import AxisCylinder, AxisPlane, axis_plane, other_axes
 
 __all__ = ["TANGENT", "continue_tangent_faces", "inside_solid", "separate_solids"]
 
@@ -40,8 +40,6 @@ TANGENT = 1e-5
 
 PROOF_POINTS = 64
 """Points sampled in a corner that must all lie in the CAD solid before the corner becomes a cell."""
-
-_PLANES = (XPlane, YPlane, ZPlane)
 
 
 def _sample(cell: Cell, world: Any, count: int, tries: int = 200_000) -> np.ndarray:
@@ -96,7 +94,7 @@ def _corners(cell: Cell) -> list[Cell]:
             if abs(abs(plane.offset - centre) - cylinder.r) > TANGENT or h.sense * (centre - plane.offset) <= 0:
                 continue
             along = axes[1 - k]  # the plane through the axis at the touching line is across this axis
-            through = _PLANES[along](cylinder.center[1 - k])
+            through = axis_plane(along, cylinder.center[1 - k])
             for side in (-1, 1):
                 corners.append(Cell(rest + (-q, Halfspace(through, side))))
     return corners

@@ -5,11 +5,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from csgpt.csg.cells import Cell, Halfspace
-from csgpt.csg.surfaces import XCylinder, XPlane, YCylinder, YPlane, ZCylinder, ZPlane
+from csgpt.csg.surfaces import XCylinder, YCylinder, ZCylinder, axis_plane
 
 __all__ = ["box", "cylinder", "capped_cylinder"]
 
-_PLANES = (XPlane, YPlane, ZPlane)
 _CYLINDERS = (XCylinder, YCylinder, ZCylinder)
 Vector = Sequence[float]
 AnyCylinder = XCylinder | YCylinder | ZCylinder
@@ -19,7 +18,7 @@ def box(lo: Vector, hi: Vector, *, holes: Sequence[AnyCylinder] = ()) -> Cell:
     """The box ``lo <= p <= hi``, minus the insides of the given cylinders."""
     halfspaces = []
     for axis in range(3):
-        halfspaces += [Halfspace(_PLANES[axis](lo[axis]), 1), Halfspace(_PLANES[axis](hi[axis]), -1)]
+        halfspaces += [Halfspace(axis_plane(axis, lo[axis]), 1), Halfspace(axis_plane(axis, hi[axis]), -1)]
     halfspaces += [Halfspace(h, 1) for h in holes]
     return Cell(tuple(halfspaces))
 
@@ -36,8 +35,8 @@ def capped_cylinder(
     """A solid cylinder between two planes across its axis, optionally with a coaxial bore."""
     halfspaces = [
         Halfspace(cylinder(axis, centre, r), -1),
-        Halfspace(_PLANES[axis](lo), 1),
-        Halfspace(_PLANES[axis](hi), -1),
+        Halfspace(axis_plane(axis, lo), 1),
+        Halfspace(axis_plane(axis, hi), -1),
     ]
     if bore is not None:
         halfspaces.append(Halfspace(cylinder(axis, centre, bore), 1))

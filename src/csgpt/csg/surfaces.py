@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from csgpt.csg import tolerances
 
 __all__ = [
+    "axis_plane",
     "AxisCylinder",
     "AxisPlane",
     "Cylinder",
@@ -109,6 +110,11 @@ class ZPlane(AxisPlane):
     @property
     def offset(self) -> float:
         return self.z0
+
+
+def axis_plane(axis: int, offset: float) -> XPlane | YPlane | ZPlane:
+    """The plane ``coordinate[axis] = offset``."""
+    return (XPlane, YPlane, ZPlane)[axis](offset)
 
 
 @dataclass(frozen=True, slots=True)

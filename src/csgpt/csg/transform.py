@@ -17,11 +17,9 @@ from csgpt.csg.surfaces import (
     Plane,
     Surface,
     XCylinder,
-    XPlane,
     YCylinder,
-    YPlane,
     ZCylinder,
-    ZPlane,
+    axis_plane,
     other_axes,
 )
 
@@ -36,7 +34,6 @@ AXIS_SYMMETRIES: tuple[Symmetry, ...] = tuple(
     for signs in itertools.product((1, -1), repeat=3)
 )
 
-_PLANES = (XPlane, YPlane, ZPlane)
 _CYLINDERS = (XCylinder, YCylinder, ZCylinder)
 Vector = Sequence[float]
 
@@ -48,7 +45,7 @@ def _map_surface(s: Surface, perm: Vector, signs: Vector, shift: Vector, scale: 
         return scale * signs[axis] * value + shift[int(perm[axis])]
 
     if isinstance(s, AxisPlane):
-        return _PLANES[int(perm[s.axis])](coordinate(s.axis, s.offset)), int(signs[s.axis])
+        return axis_plane(int(perm[s.axis]), coordinate(s.axis, s.offset)), int(signs[s.axis])
     if isinstance(s, AxisCylinder):
         centre = [0.0, 0.0, 0.0]
         for axis, value in zip(other_axes(s.axis), s.center):
